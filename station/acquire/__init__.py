@@ -1,0 +1,1 @@
+"""Acquisition: transport, wire protocol decoding, the rig client, calibration, the acquisition loop."""

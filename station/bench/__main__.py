@@ -1,0 +1,15 @@
+import importlib
+import sys
+
+NAMES = ("estimator", "decode", "compare", "report")
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in NAMES:
+        print(f"usage: python -m station.bench {{{','.join(NAMES)}}} [options]", file=sys.stderr)
+        return 2
+    module = importlib.import_module(f"station.bench.{argv[0]}")
+    return int(module.main(argv[1:]) or 0)
+
+
+raise SystemExit(main(sys.argv[1:]))

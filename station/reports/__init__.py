@@ -1,0 +1,1 @@
+"""Batch comparison and spring characterization reports (HTML with inline SVG, CSV, PDF)."""

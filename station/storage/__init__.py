@@ -1,0 +1,1 @@
+"""HDF5 run files: writing while acquiring, reading, listing, recovery, export and import."""
