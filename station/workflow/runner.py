@@ -1,0 +1,311 @@
+"""The batch state machine: mount -> tare -> record -> review (accept/retake/flag) -> next.
+
+:class:`BatchRunner` knows nothing of serial ports or screens: the app and the headless demo
+do the I/O (mounting, taring, recording) and tell the runner what happened. After every
+decision the runner rewrites ``batch-state.json`` in the batch folder (atomically), so a batch
+interrupted by a crash resumes at the first cut that was not yet accepted or flagged; a cut
+that was recorded but not yet reviewed resumes in review.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, replace
+from datetime import datetime, timezone
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from station.errors import StorageError
+from station.workflow.files import write_text_atomic
+from station.workflow.plan import BatchPlan, PlanError, Step, load_plan
+
+STATE_FILE = "batch-state.json"
+PLAN_FILE = "plan.toml"
+STATE_VERSION = 1
+
+
+class Phase(str, Enum):
+    """Where the current cut stands."""
+
+    MOUNT = "mount"
+    """Waiting for the technician to mount the sample."""
+    TARE = "tare"
+    """Sample mounted, slider at rest: zero the force."""
+    RECORD = "record"
+    """Recording press/release cycles."""
+    REVIEW = "review"
+    """Recorded: accept, retake or flag with a note."""
+    DONE = "done"
+    """Every cut is accepted or flagged."""
+
+
+class StepStatus(str, Enum):
+    PENDING = "pending"
+    RECORDED = "recorded"
+    ACCEPTED = "accepted"
+    FLAGGED = "flagged"
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What has happened to one cut."""
+
+    status: StepStatus = StepStatus.PENDING
+    run: str | None = None
+    """The run file of this cut, relative to the batch folder."""
+    note: str = ""
+    retaken: tuple[str, ...] = ()
+    """Earlier run files of this cut that were retaken (kept on disk, never overwritten)."""
+    updated: str = ""
+    """When this record last changed (ISO 8601 UTC)."""
+
+    @property
+    def finished(self) -> bool:
+        return self.status in (StepStatus.ACCEPTED, StepStatus.FLAGGED)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["status"] = self.status.value
+        d["retaken"] = list(self.retaken)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> StepRecord:
+        return cls(
+            status=StepStatus(d.get("status", "pending")),
+            run=d.get("run"),
+            note=str(d.get("note", "")),
+            retaken=tuple(d.get("retaken", ())),
+            updated=str(d.get("updated", "")),
+        )
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+class TransitionError(PlanError):
+    """An action that does not fit the batch's current phase (a bug or a double key press)."""
+
+    title = "Batch"
+
+
+class BatchRunner:
+    """Runs one batch plan in its folder ``runs_dir/<plan.name>``.
+
+    Use :meth:`open` to start a batch or resume the one already in that folder.
+    """
+
+    def __init__(self, plan: BatchPlan, batch_dir: Path, records: dict[str, StepRecord]):
+        self.plan = plan
+        self.batch_dir = Path(batch_dir)
+        self._steps = plan.steps()
+        self._records = {s.key: records.get(s.key, StepRecord()) for s in self._steps}
+        self._phase = Phase.MOUNT
+        self._index = 0
+        self._seek()
+
+    # -- opening ------------------------------------------------------------------------------
+    @classmethod
+    def open(cls, plan: BatchPlan, runs_dir: str | Path) -> BatchRunner:
+        """Start ``plan`` in ``runs_dir/<plan.name>``, or resume it if that folder has a state."""
+        batch_dir = Path(runs_dir) / plan.name
+        if (batch_dir / STATE_FILE).exists():
+            runner = cls.resume(batch_dir)
+            if runner.plan.to_dict() != plan.to_dict():
+                # A different plan under the same name: resuming would mix two batches.
+                raise PlanError(
+                    f"the folder {batch_dir} already holds a different batch named "
+                    f"{plan.name!r}; resume it or give the new plan another name"
+                )
+            return runner
+        runner = cls(plan, batch_dir, {})
+        runner._save_plan()
+        runner._save()
+        return runner
+
+    @classmethod
+    def resume(cls, batch_dir: str | Path) -> BatchRunner:
+        """Reopen the batch in ``batch_dir`` where it stopped."""
+        batch_dir = Path(batch_dir)
+        state_path = batch_dir / STATE_FILE
+        try:
+            state = json.loads(state_path.read_text(encoding="utf-8"))
+        except FileNotFoundError as exc:
+            raise PlanError(f"{batch_dir} holds no batch to resume (no {STATE_FILE})") from exc
+        except (OSError, ValueError) as exc:
+            raise StorageError(f"the batch state {state_path} is unreadable: {exc}") from exc
+        plan = load_plan(batch_dir / PLAN_FILE)
+        records = {k: StepRecord.from_dict(v) for k, v in state.get("steps", {}).items()}
+        return cls(plan, batch_dir, records)
+
+    @staticmethod
+    def find_resumable(runs_dir: str | Path) -> list[Path]:
+        """Batch folders under ``runs_dir`` that have unfinished cuts, newest first."""
+        found = []
+        for state_path in Path(runs_dir).glob(f"*/{STATE_FILE}"):
+            try:
+                state = json.loads(state_path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            if not state.get("finished", False):
+                found.append(state_path.parent)
+        return sorted(found, key=lambda p: (p / STATE_FILE).stat().st_mtime, reverse=True)
+
+    # -- reading ------------------------------------------------------------------------------
+    @property
+    def phase(self) -> Phase:
+        return self._phase
+
+    @property
+    def step(self) -> Step | None:
+        """The cut being worked on (None when the batch is done)."""
+        return None if self._phase is Phase.DONE else self._steps[self._index]
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        return self._steps
+
+    def record(self, step: Step) -> StepRecord:
+        return self._records[step.key]
+
+    @property
+    def progress(self) -> tuple[int, int]:
+        """(cuts accepted or flagged, cuts in the batch)."""
+        return sum(r.finished for r in self._records.values()), len(self._steps)
+
+    @property
+    def finished(self) -> bool:
+        return self._phase is Phase.DONE
+
+    def run_path(self, step: Step) -> Path | None:
+        run = self._records[step.key].run
+        return None if run is None else self.batch_dir / run
+
+    def accepted_runs(self) -> list[Path]:
+        """The run files that make up the batch (accepted and flagged cuts)."""
+        return [
+            self.batch_dir / r.run
+            for r in self._records.values()
+            if r.finished and r.run is not None
+        ]
+
+    def prompt(self) -> str:
+        """What the technician should do now, in one line."""
+        step = self.step
+        if step is None:
+            done, total = self.progress
+            return f"Batch {self.plan.name} finished: {done} of {total} cuts measured."
+        spec = self.plan.profiles[step.index]
+        where = f"profile {spec.label} ({spec.name}), cut {step.cut} of {step.cuts}"
+        return {
+            Phase.MOUNT: f"Mount {where}, then press Enter.",
+            Phase.TARE: f"Leave {where} at rest; press Enter to tare.",
+            Phase.RECORD: f"Press and release {where} {self.plan.cycles} times.",
+            Phase.REVIEW: f"Review {where}: Enter accepts, r retakes, f flags with a note.",
+        }[self._phase]
+
+    def sample_id(self, step: Step | None = None) -> str:
+        """The sample ID stored in the run file: ``<label>-cut<N>``."""
+        step = step or self.step
+        if step is None:
+            raise TransitionError("the batch is finished")
+        return f"{step.label}-cut{step.cut}"
+
+    # -- transitions --------------------------------------------------------------------------
+    def mounted(self) -> None:
+        """The sample is mounted."""
+        self._expect(Phase.MOUNT)
+        self._phase = Phase.TARE
+
+    def tared(self) -> None:
+        """The force is zeroed; recording may start."""
+        self._expect(Phase.TARE)
+        self._phase = Phase.RECORD
+
+    def recorded(self, run_path: str | Path) -> None:
+        """The cut's run file is written (whatever its status); review it."""
+        self._expect(Phase.RECORD)
+        step = self._steps[self._index]
+        rel = self._relative(Path(run_path))
+        rec = self._records[step.key]
+        self._set(step, replace(rec, status=StepStatus.RECORDED, run=rel))
+        self._phase = Phase.REVIEW
+
+    def recording_failed(self) -> None:
+        """Recording stopped without a usable run: back to tare, same cut."""
+        self._expect(Phase.RECORD)
+        self._phase = Phase.TARE
+
+    def accept(self, note: str = "") -> None:
+        self._review(StepStatus.ACCEPTED, note)
+
+    def flag(self, note: str) -> None:
+        """Keep the cut but mark it for attention, with a note saying why."""
+        self._review(StepStatus.FLAGGED, note.strip() or "flagged")
+
+    def retake(self) -> None:
+        """Discard this recording (the file stays) and record the same cut again."""
+        self._expect(Phase.REVIEW)
+        step = self._steps[self._index]
+        rec = self._records[step.key]
+        retaken = rec.retaken + ((rec.run,) if rec.run else ())
+        self._set(step, replace(rec, status=StepStatus.PENDING, run=None, retaken=retaken))
+        self._phase = Phase.TARE
+
+    def last_retaken(self, step: Step | None = None) -> Path | None:
+        step = step or self.step
+        if step is None:
+            return None
+        retaken = self._records[step.key].retaken
+        return self.batch_dir / retaken[-1] if retaken else None
+
+    # -- internals ----------------------------------------------------------------------------
+    def _review(self, status: StepStatus, note: str) -> None:
+        self._expect(Phase.REVIEW)
+        step = self._steps[self._index]
+        self._set(step, replace(self._records[step.key], status=status, note=note))
+        self._seek()
+
+    def _seek(self) -> None:
+        """Move to the first unfinished cut; resume a recorded, unreviewed cut in review."""
+        for i, step in enumerate(self._steps):
+            rec = self._records[step.key]
+            if not rec.finished:
+                self._index = i
+                recorded = rec.status is StepStatus.RECORDED and rec.run is not None
+                self._phase = Phase.REVIEW if recorded else Phase.MOUNT
+                return
+        self._index = len(self._steps) - 1
+        self._phase = Phase.DONE
+        self._save()
+
+    def _expect(self, phase: Phase) -> None:
+        if self._phase is not phase:
+            raise TransitionError(
+                f"the batch is at {self._phase.value}, not {phase.value}; nothing was changed"
+            )
+
+    def _relative(self, path: Path) -> str:
+        try:
+            return str(path.resolve().relative_to(self.batch_dir.resolve()))
+        except ValueError:
+            return str(path.resolve())
+
+    def _set(self, step: Step, rec: StepRecord) -> None:
+        self._records[step.key] = replace(rec, updated=_now())
+        self._save()
+
+    def _save(self) -> None:
+        state = {
+            "schema": "station-batch-state",
+            "version": STATE_VERSION,
+            "batch": self.plan.name,
+            "finished": all(r.finished for r in self._records.values()),
+            "steps": {k: r.to_dict() for k, r in self._records.items()},
+        }
+        write_text_atomic(self.batch_dir / STATE_FILE, json.dumps(state, indent=2) + "\n")
+
+    def _save_plan(self) -> None:
+        write_text_atomic(self.batch_dir / PLAN_FILE, self.plan.to_toml())
