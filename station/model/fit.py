@@ -1,0 +1,431 @@
+"""Spring characterization: linear fits of force vs deflection and correction factors.
+
+All inputs are NumPy arrays in SI units of the station (deflection in mm, force in N). Nothing
+here reads a run file; :mod:`station.cli.fit` and the reports turn runs into arrays.
+
+Methods (see ``docs/analysis.md``):
+
+- :func:`fit_line` fits ``F = k x`` (through the origin, as the paper) or ``F = k x + b``, and
+  gives R², the residual RMS and the range used.
+- :func:`auto_fit_range` chooses the linear part of a loading curve, leaving out the contact
+  onset (slack, seating) and a bottom-out, in the spirit of Bluehill's automatic slope.
+- :func:`correction_factor` is the paper's best-fit multiplier between simulated and measured
+  forces, ``c = Σ(F_meas·F_sim) / Σ(F_sim²)``.
+- :func:`load_fea_csv` reads a displacement vs reaction-force table as exported by a Fusion 360
+  static study (any CSV with a displacement and a force column, units in the header).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from station.errors import AnalysisError
+
+#: Paper values of the correction factor (mean, SD) per spring family.
+PAPER_FACTORS: dict[str, tuple[float, float]] = {"side": (0.57, 0.022), "base": (0.49, 0.005)}
+
+#: Minimum number of points for a fit.
+MIN_FIT_POINTS = 5
+
+
+@dataclass(frozen=True)
+class LinearFit:
+    """A least-squares line through force (N) vs deflection (mm)."""
+
+    k_n_per_mm: float
+    """Slope: the spring coefficient, N/mm."""
+    intercept_n: float
+    """Force at zero deflection, N (0.0 for a fit through the origin)."""
+    through_origin: bool
+    r2: float
+    """Coefficient of determination. Through the origin it is the uncentred R² (1 - SSR/Σy²),
+    as spreadsheet "set intercept = 0" fits report it; with an intercept, the usual one."""
+    residual_rms_n: float
+    """Root mean square of the residuals, N."""
+    n_points: int
+    range_mm: tuple[float, float]
+    """Deflection range the fit used, mm."""
+
+    def predict(self, x_mm: np.ndarray) -> np.ndarray:
+        return self.k_n_per_mm * np.asarray(x_mm, dtype=float) + self.intercept_n
+
+    def to_dict(self) -> dict:
+        return {
+            "k_n_per_mm": self.k_n_per_mm,
+            "intercept_n": self.intercept_n,
+            "through_origin": self.through_origin,
+            "r2": self.r2,
+            "residual_rms_n": self.residual_rms_n,
+            "n_points": self.n_points,
+            "range_mm": list(self.range_mm),
+        }
+
+
+@dataclass(frozen=True)
+class SpringFit:
+    """The characterization of one spring sample (one run) or one stroke of it."""
+
+    label: str
+    origin: LinearFit
+    """Through the origin: the paper's spring coefficient."""
+    intercept: LinearFit
+    """With an intercept: shows a seating offset or a tare error."""
+    factor: float | None = None
+    """Correction factor against the FEA data, if given."""
+    fea_slope_n_per_mm: float | None = None
+    """Slope of the FEA data over the fit range (or the table slope), N/mm."""
+    strokes: tuple["SpringFit", ...] = field(default=())
+    """Per-stroke fits of the same sample (empty for a stroke fit)."""
+
+    @property
+    def k_n_per_mm(self) -> float:
+        return self.origin.k_n_per_mm
+
+    def to_dict(self) -> dict:
+        out = {
+            "label": self.label,
+            "k_n_per_mm": self.origin.k_n_per_mm,
+            "r2": self.origin.r2,
+            "residual_rms_n": self.origin.residual_rms_n,
+            "range_mm": list(self.origin.range_mm),
+            "n_points": self.origin.n_points,
+            "with_intercept": {
+                "k_n_per_mm": self.intercept.k_n_per_mm,
+                "intercept_n": self.intercept.intercept_n,
+                "r2": self.intercept.r2,
+                "residual_rms_n": self.intercept.residual_rms_n,
+            },
+        }
+        if self.factor is not None:
+            out["factor"] = self.factor
+            out["fea_slope_n_per_mm"] = self.fea_slope_n_per_mm
+        if self.strokes:
+            out["strokes"] = [s.to_dict() for s in self.strokes]
+        return out
+
+
+@dataclass(frozen=True)
+class FactorSummary:
+    """Mean and SD of the correction factor (and k) over the samples of one spring family."""
+
+    kind: str
+    """"side" or "base"."""
+    n_samples: int
+    factor_mean: float | None
+    factor_sd: float | None
+    k_mean_n_per_mm: float
+    k_sd_n_per_mm: float
+    k_cv: float
+    paper_factor: float | None
+    paper_sd: float | None
+
+    def to_dict(self) -> dict:
+        return {
+            "kind": self.kind,
+            "n_samples": self.n_samples,
+            "factor_mean": self.factor_mean,
+            "factor_sd": self.factor_sd,
+            "k_mean_n_per_mm": self.k_mean_n_per_mm,
+            "k_sd_n_per_mm": self.k_sd_n_per_mm,
+            "k_cv": self.k_cv,
+            "paper_factor": self.paper_factor,
+            "paper_sd": self.paper_sd,
+        }
+
+
+@dataclass(frozen=True)
+class FEACurve:
+    """Simulated force vs displacement of a spring (e.g. a Fusion 360 static study)."""
+
+    disp_mm: np.ndarray
+    force_n: np.ndarray
+    source: str = "fea"
+
+    def force_at(self, x_mm: np.ndarray) -> np.ndarray:
+        """Simulated force at ``x_mm``, linear interpolation; NaN outside the simulated range."""
+        x = np.asarray(x_mm, dtype=float)
+        return np.interp(x, self.disp_mm, self.force_n, left=np.nan, right=np.nan)
+
+    @property
+    def slope_n_per_mm(self) -> float:
+        """Least-squares slope through the origin of the whole curve, N/mm."""
+        return fit_line(self.disp_mm, self.force_n, through_origin=True, min_points=2).k_n_per_mm
+
+
+# --------------------------------------------------------------------------------------------
+# Fits
+
+
+def fit_line(
+    x_mm: np.ndarray,
+    force_n: np.ndarray,
+    *,
+    through_origin: bool = True,
+    min_points: int = MIN_FIT_POINTS,
+) -> LinearFit:
+    """Least-squares line of ``force_n`` on ``x_mm``; NaNs are ignored.
+
+    Raises :class:`AnalysisError` when fewer than ``min_points`` finite points remain or the
+    deflections do not vary.
+    """
+    x = np.asarray(x_mm, dtype=float).ravel()
+    y = np.asarray(force_n, dtype=float).ravel()
+    if x.shape != y.shape:
+        raise AnalysisError("fit: deflection and force arrays differ in length")
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if x.size < min_points:
+        raise AnalysisError(f"fit: only {x.size} usable points (need at least {min_points})")
+    if through_origin:
+        sxx = float(np.dot(x, x))
+        if sxx <= 0.0:
+            raise AnalysisError("fit: all deflections are zero")
+        k = float(np.dot(x, y)) / sxx
+        b = 0.0
+        resid = y - k * x
+        ss_tot = float(np.dot(y, y))
+    else:
+        xm, ym = float(x.mean()), float(y.mean())
+        dx = x - xm
+        sxx = float(np.dot(dx, dx))
+        if sxx <= 0.0:
+            raise AnalysisError("fit: the deflection does not vary over the fit range")
+        k = float(np.dot(dx, y - ym)) / sxx
+        b = ym - k * xm
+        resid = y - (k * x + b)
+        ss_tot = float(np.dot(y - ym, y - ym))
+    ss_res = float(np.dot(resid, resid))
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0.0 else (1.0 if ss_res == 0.0 else 0.0)
+    return LinearFit(
+        k_n_per_mm=k,
+        intercept_n=b,
+        through_origin=through_origin,
+        r2=r2,
+        residual_rms_n=math.sqrt(ss_res / x.size),
+        n_points=int(x.size),
+        range_mm=(float(x.min()), float(x.max())),
+    )
+
+
+def auto_fit_range(
+    x_mm: np.ndarray,
+    force_n: np.ndarray,
+    *,
+    n_windows: int = 12,
+    onset_fraction: float = 0.05,
+    tolerance: float = 0.25,
+) -> tuple[float, float]:
+    """The linear part of a loading curve, as a deflection range (mm).
+
+    The deflection span is cut into ``n_windows`` equal windows and a local slope is fitted in
+    each. Windows whose mean force is below ``onset_fraction`` of the peak force are the contact
+    onset and are dropped. The reference slope is the median of the remaining local slopes; the
+    range is the longest run of consecutive windows whose slope is within ``tolerance``
+    (relative) of it. This drops a soft onset (slope low) and a bottom-out (slope high) while
+    keeping the whole elastic region. Falls back to the full span when the curve is too short.
+    """
+    x = np.asarray(x_mm, dtype=float).ravel()
+    y = np.asarray(force_n, dtype=float).ravel()
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if x.size < MIN_FIT_POINTS:
+        raise AnalysisError(f"fit: only {x.size} usable points (need at least {MIN_FIT_POINTS})")
+    lo, hi = float(x.min()), float(x.max())
+    if hi <= lo:
+        raise AnalysisError("fit: the deflection does not vary")
+    edges = np.linspace(lo, hi, n_windows + 1)
+    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n_windows - 1)
+    peak = float(np.max(np.abs(y)))
+    slopes = np.full(n_windows, np.nan)
+    for w in range(n_windows):
+        sel = idx == w
+        if np.count_nonzero(sel) < 3:
+            continue
+        xs, ys = x[sel], y[sel]
+        if abs(float(ys.mean())) < onset_fraction * peak or np.ptp(xs) <= 0:
+            continue
+        dx = xs - xs.mean()
+        slopes[w] = float(np.dot(dx, ys - ys.mean()) / np.dot(dx, dx))
+    good = np.isfinite(slopes)
+    if np.count_nonzero(good) < 2:
+        return lo, hi
+    ref = float(np.median(slopes[good]))
+    if ref == 0.0:
+        return lo, hi
+    inside = good & (np.abs(slopes - ref) <= tolerance * abs(ref))
+    best_start, best_len, start = 0, 0, None
+    for w in range(n_windows + 1):
+        if w < n_windows and inside[w]:
+            start = w if start is None else start
+            continue
+        if start is not None and w - start > best_len:
+            best_start, best_len = start, w - start
+        start = None
+    if best_len == 0:
+        return lo, hi
+    return float(edges[best_start]), float(edges[best_start + best_len])
+
+
+def fit_spring(
+    x_mm: np.ndarray,
+    force_n: np.ndarray,
+    *,
+    label: str = "sample",
+    fit_range_mm: tuple[float, float] | None = None,
+    fea: FEACurve | None = None,
+    fea_slope_n_per_mm: float | None = None,
+    strokes: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+) -> SpringFit:
+    """Fit one spring sample: both lines, and the correction factor if FEA data is given.
+
+    ``x_mm``/``force_n`` are the loading (press) samples, deflection from the rest position.
+    ``fit_range_mm`` is a manual range; otherwise :func:`auto_fit_range` chooses it. The same
+    range is used for the per-stroke fits given as ``strokes`` (pairs of arrays).
+    """
+    if fea is not None and fea_slope_n_per_mm is not None:
+        raise AnalysisError("fit: give either an FEA curve or an FEA slope, not both")
+    x = np.asarray(x_mm, dtype=float)
+    y = np.asarray(force_n, dtype=float)
+    lo, hi = fit_range_mm if fit_range_mm is not None else auto_fit_range(x, y)
+    if not lo < hi:
+        raise AnalysisError(f"fit: empty fit range {lo:g}..{hi:g} mm")
+
+    def one(xs: np.ndarray, ys: np.ndarray, name: str, subs: tuple[SpringFit, ...]) -> SpringFit:
+        sel = (xs >= lo) & (xs <= hi)
+        xs, ys = xs[sel], ys[sel]
+        origin = fit_line(xs, ys, through_origin=True)
+        inter = fit_line(xs, ys, through_origin=False)
+        factor = slope = None
+        if fea is not None:
+            sim = fea.force_at(xs)
+            inside = np.isfinite(sim)
+            covered = np.ptp(xs[inside]) if np.count_nonzero(inside) >= 2 else 0.0
+            if np.count_nonzero(inside) < MIN_FIT_POINTS or covered < 0.5 * (hi - lo):
+                raise AnalysisError(
+                    f"fit: the FEA data ({fea.disp_mm.min():g}..{fea.disp_mm.max():g} mm) "
+                    f"does not cover the fit range {lo:g}..{hi:g} mm"
+                )
+            factor = correction_factor(ys[inside], sim[inside])
+            slope = fit_line(xs[inside], sim[inside], through_origin=True).k_n_per_mm
+        elif fea_slope_n_per_mm is not None:
+            if not fea_slope_n_per_mm > 0:
+                raise AnalysisError("fit: the FEA slope must be positive (N/mm)")
+            factor = correction_factor(ys, fea_slope_n_per_mm * xs)
+            slope = float(fea_slope_n_per_mm)
+        return SpringFit(name, origin, inter, factor, slope, subs)
+
+    stroke_fits = tuple(
+        one(np.asarray(sx, float), np.asarray(sy, float), f"{label} stroke {i + 1}", ())
+        for i, (sx, sy) in enumerate(strokes)
+    )
+    return one(x, y, label, stroke_fits)
+
+
+def correction_factor(force_meas_n: np.ndarray, force_sim_n: np.ndarray) -> float:
+    """Best-fit multiplier c minimizing Σ(F_meas − c·F_sim)²: c = Σ(F_meas·F_sim)/Σ(F_sim²)."""
+    m = np.asarray(force_meas_n, dtype=float).ravel()
+    s = np.asarray(force_sim_n, dtype=float).ravel()
+    if m.shape != s.shape:
+        raise AnalysisError("correction factor: measured and simulated forces differ in length")
+    ok = np.isfinite(m) & np.isfinite(s)
+    den = float(np.dot(s[ok], s[ok]))
+    if den <= 0.0:
+        raise AnalysisError("correction factor: the simulated forces are all zero")
+    return float(np.dot(m[ok], s[ok])) / den
+
+
+def summarize_factors(kind: str, fits: Sequence[SpringFit]) -> FactorSummary:
+    """Mean and sample SD (ddof=1) over samples, beside the paper's value for the family."""
+    if not fits:
+        raise AnalysisError("fit: no samples to summarize")
+    ks = np.array([f.k_n_per_mm for f in fits])
+    factors = np.array([f.factor for f in fits if f.factor is not None], dtype=float)
+    sd = lambda a: float(np.std(a, ddof=1)) if a.size > 1 else 0.0  # noqa: E731
+    k_mean = float(ks.mean())
+    paper = PAPER_FACTORS.get(kind)
+    return FactorSummary(
+        kind=kind,
+        n_samples=len(fits),
+        factor_mean=float(factors.mean()) if factors.size else None,
+        factor_sd=sd(factors) if factors.size else None,
+        k_mean_n_per_mm=k_mean,
+        k_sd_n_per_mm=sd(ks),
+        k_cv=sd(ks) / k_mean if k_mean else float("nan"),
+        paper_factor=paper[0] if paper else None,
+        paper_sd=paper[1] if paper else None,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# FEA data
+
+_DISP_UNITS_MM = {"mm": 1.0, "m": 1000.0, "cm": 10.0, "um": 1e-3, "µm": 1e-3, "in": 25.4}
+_FORCE_UNITS_N = {"n": 1.0, "mn": 1e-3, "kn": 1e3, "lbf": 4.4482216152605, "gf": 0.00980665}
+
+
+def _unit_of(header: str, table: dict[str, float], default: str) -> float:
+    m = re.search(r"[\(\[]\s*([^\)\]]+?)\s*[\)\]]", header)
+    unit = (m.group(1) if m else default).strip().lower()
+    if unit not in table:
+        raise AnalysisError(f"FEA CSV: unknown unit {unit!r} in column {header!r}")
+    return table[unit]
+
+
+def parse_fea_csv(text: str, *, source: str = "fea") -> FEACurve:
+    """Parse an FEA displacement vs reaction-force table.
+
+    The header row is the first row with a column naming displacement (``disp``/``deflection``)
+    and one naming force (``force``/``reaction``); units in brackets, e.g.
+    ``Displacement (mm),Reaction Force (N)`` (the default units are mm and N). Rows before the
+    header (study titles) are skipped; rows whose cells are not numbers end the table.
+    """
+    rows = list(csv.reader(io.StringIO(text.lstrip("\ufeff"))))
+    for h, row in enumerate(rows):
+        low = [c.strip().lower() for c in row]
+        di = next((i for i, c in enumerate(low) if "disp" in c or "deflection" in c), None)
+        fi = next((i for i, c in enumerate(low) if "force" in c or "reaction" in c), None)
+        if di is not None and fi is not None:
+            break
+    else:
+        raise AnalysisError(
+            f"{source}: no header with a displacement and a force column "
+            "(e.g. 'Displacement (mm),Reaction Force (N)')"
+        )
+    dscale = _unit_of(row[di], _DISP_UNITS_MM, "mm")
+    fscale = _unit_of(row[fi], _FORCE_UNITS_N, "n")
+    xs, fs = [], []
+    for r in rows[h + 1 :]:
+        if not any(c.strip() for c in r):
+            continue
+        try:
+            x, f = float(r[di]), float(r[fi])
+        except (ValueError, IndexError):
+            break
+        xs.append(abs(x) * dscale)
+        fs.append(abs(f) * fscale)
+    if len(xs) < 2:
+        raise AnalysisError(f"{source}: fewer than two numeric rows under the header")
+    x = np.array(xs)
+    order = np.argsort(x, kind="stable")
+    x, f = x[order], np.array(fs)[order]
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(f)) or np.ptp(x) <= 0:
+        raise AnalysisError(f"{source}: the displacements must be finite and vary")
+    return FEACurve(x, f, source)
+
+
+def load_fea_csv(path: str | Path) -> FEACurve:
+    """Read an FEA CSV file (see :func:`parse_fea_csv`); :class:`AnalysisError` on bad input."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise AnalysisError(f"cannot read FEA file {p}: {exc.strerror or exc}") from exc
+    return parse_fea_csv(text, source=p.name)
