@@ -1,0 +1,116 @@
+"""``recover``: finalize run files whose writer died (kill -9, power loss, crash).
+
+Such a file is intact up to its last flush but HDF5 still marks it "open for write". Recovery
+copies it (raw chunk copy, no recompression) into a fresh file, marks it ``incomplete`` with a
+reason and the wire statistics of the last flush, and atomically replaces the original. A file
+whose writer is still alive (it holds a lock on the file) is left alone.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from dataclasses import dataclass
+from datetime import datetime, timedelta
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from station.errors import StationError, StorageError
+from station.storage import layout
+from station.storage.listing import run_files
+from station.storage.reader import is_open_for_write, open_run_file
+from station.storage.writer import utc_now_iso
+
+
+@dataclass(frozen=True)
+class RecoveredRun:
+    """What ``recover`` did with one file: ``action`` is recovered, in-use, removed or failed."""
+
+    path: Path
+    action: str
+    detail: str
+
+
+def recover(folder: str | Path) -> list[RecoveredRun]:
+    """Finalize every run under ``folder`` left open by a dead writer; report each one."""
+    root = Path(folder)
+    if not root.exists():
+        raise StorageError(f"no such folder: {root}")
+    results = [_remove_partial(p) for p in sorted(root.rglob(".*.h5.part"))]
+    for path in run_files(root):
+        if is_open_for_write(path):
+            results.append(recover_file(path))
+    return [r for r in results if r is not None]
+
+
+def recover_file(path: Path) -> RecoveredRun:
+    """Recover one run file (see the module docstring)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return RecoveredRun(path, "in-use", "still being written by a running acquisition")
+        try:
+            n = _rewrite_closed(path)
+        except (StationError, OSError) as exc:
+            return RecoveredRun(path, "failed", str(exc))
+        return RecoveredRun(path, "recovered", f"marked incomplete, {n} samples kept")
+    finally:
+        os.close(fd)
+
+
+def _rewrite_closed(path: Path) -> int:
+    tmp = path.with_name(f".{path.name}.recover")
+    tmp.unlink(missing_ok=True)
+    with open_run_file(path) as src, h5py.File(tmp, "w", libver="latest") as dst:
+        for key, value in src.attrs.items():
+            dst.attrs[key] = value
+        src.copy(src[layout.ENTRY], dst, name=layout.ENTRY)
+        data = dst[layout.DATA]
+        n = min(data[ds].shape[0] for ds in layout.DATASET_OF.values())
+        for ds in layout.DATASET_OF.values():
+            data[ds].resize((n,))  # equal lengths even if the kill came between two columns
+        attrs = dst[layout.ENTRY].attrs
+        if not str(attrs.get("end_time", "")):
+            last_s = float(data["time"][n - 1]) if n else 0.0
+            attrs["status"] = "incomplete"
+            attrs["status_reason"] = (
+                f"the program stopped before closing the run; recovered with {n} samples"
+            )
+            attrs["end_time"] = _end_time(str(attrs.get("start_time", "")), last_s)
+            if layout.WIRE_LOG in dst and dst[layout.WIRE_LOG].shape[0]:
+                last = dst[layout.WIRE_LOG][-1]
+                for name in layout.WIRE_FIELDS:
+                    attrs[f"wire_{name}"] = np.int64(last[name])
+        attrs["n_samples"] = np.int64(n)
+        attrs.create("recovered_time", utc_now_iso(), dtype=h5py.string_dtype("utf-8"))
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    return n
+
+
+def _end_time(start_time: str, last_s: float) -> str:
+    """Start time plus the last sample's time: the best estimate of when data stopped."""
+    try:
+        start = datetime.fromisoformat(start_time)
+    except ValueError:
+        return utc_now_iso()
+    return (start + timedelta(seconds=last_s)).isoformat(timespec="milliseconds")
+
+
+def _remove_partial(path: Path) -> RecoveredRun | None:
+    """A ``.part`` file is a run file that died during creation: it never held samples."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return None  # being created right now
+        path.unlink(missing_ok=True)
+        return RecoveredRun(path, "removed", "half-created file without samples")
+    finally:
+        os.close(fd)
