@@ -166,7 +166,13 @@ class ProfileSpec:
 
         left = self.left.build(f"{self.label}-left", base_dir)
         right = self.right.build(f"{self.label}-right", base_dir) if self.right else None
-        return Mechanism(left=left, right=right, symmetric=self.symmetric, **dict(self.mechanism))
+        return Mechanism(
+            left=left,
+            right=right,
+            symmetric=self.symmetric,
+            name=f"{self.label} {self.name}",
+            **dict(self.mechanism),
+        )
 
 
 @dataclass(frozen=True)
