@@ -71,13 +71,26 @@ class LinearFit:
 
 @dataclass(frozen=True)
 class SpringFit:
-    """The characterization of one spring sample (one run) or one stroke of it."""
+    """The characterization of one spring sample (one run) or one stroke of it.
+
+    The deflection's origin is where the spring starts to carry load. With ``zero="onset"``
+    (the default) it is found by the fit with an intercept (``onset_mm = -b/k``), because the
+    probe seats on the spring somewhere in the first few tenths of a millimetre; then the fit
+    through the origin of the deflection and the fit with an intercept have the same slope.
+    With ``zero="recorded"`` the deflection is the displacement as recorded, as in the paper.
+    """
 
     label: str
+    k_n_per_mm: float
+    """The spring coefficient: slope through the origin of the deflection, N/mm."""
+    onset_mm: float
+    """Recorded displacement taken as zero deflection, mm."""
+    zero: str
+    """"onset" or "recorded" (see the class docstring)."""
     origin: LinearFit
-    """Through the origin: the paper's spring coefficient."""
+    """Through the origin of the recorded displacement (the paper's fit)."""
     intercept: LinearFit
-    """With an intercept: shows a seating offset or a tare error."""
+    """With an intercept, on the recorded displacement."""
     factor: float | None = None
     """Correction factor against the FEA data, if given."""
     fea_slope_n_per_mm: float | None = None
@@ -86,23 +99,34 @@ class SpringFit:
     """Per-stroke fits of the same sample (empty for a stroke fit)."""
 
     @property
-    def k_n_per_mm(self) -> float:
-        return self.origin.k_n_per_mm
+    def primary(self) -> LinearFit:
+        """The fit that gave ``k_n_per_mm`` (its R² and residual RMS are the ones to quote)."""
+        return self.intercept if self.zero == "onset" else self.origin
+
+    @property
+    def r2(self) -> float:
+        return self.primary.r2
+
+    @property
+    def residual_rms_n(self) -> float:
+        return self.primary.residual_rms_n
+
+    @property
+    def range_mm(self) -> tuple[float, float]:
+        return self.primary.range_mm
 
     def to_dict(self) -> dict:
         out = {
             "label": self.label,
-            "k_n_per_mm": self.origin.k_n_per_mm,
-            "r2": self.origin.r2,
-            "residual_rms_n": self.origin.residual_rms_n,
-            "range_mm": list(self.origin.range_mm),
-            "n_points": self.origin.n_points,
-            "with_intercept": {
-                "k_n_per_mm": self.intercept.k_n_per_mm,
-                "intercept_n": self.intercept.intercept_n,
-                "r2": self.intercept.r2,
-                "residual_rms_n": self.intercept.residual_rms_n,
-            },
+            "k_n_per_mm": self.k_n_per_mm,
+            "r2": self.r2,
+            "residual_rms_n": self.residual_rms_n,
+            "range_mm": list(self.range_mm),
+            "n_points": self.primary.n_points,
+            "zero": self.zero,
+            "onset_mm": self.onset_mm,
+            "through_origin": self.origin.to_dict(),
+            "with_intercept": self.intercept.to_dict(),
         }
         if self.factor is not None:
             out["factor"] = self.factor
@@ -221,7 +245,7 @@ def auto_fit_range(
     *,
     n_windows: int = 12,
     onset_fraction: float = 0.05,
-    tolerance: float = 0.25,
+    tolerance: float = 0.10,
 ) -> tuple[float, float]:
     """The linear part of a loading curve, as a deflection range (mm).
 
@@ -282,16 +306,23 @@ def fit_spring(
     fit_range_mm: tuple[float, float] | None = None,
     fea: FEACurve | None = None,
     fea_slope_n_per_mm: float | None = None,
+    zero: str = "onset",
     strokes: Sequence[tuple[np.ndarray, np.ndarray]] = (),
 ) -> SpringFit:
     """Fit one spring sample: both lines, and the correction factor if FEA data is given.
 
-    ``x_mm``/``force_n`` are the loading (press) samples, deflection from the rest position.
-    ``fit_range_mm`` is a manual range; otherwise :func:`auto_fit_range` chooses it. The same
-    range is used for the per-stroke fits given as ``strokes`` (pairs of arrays).
+    ``x_mm``/``force_n`` are the samples to fit (recorded displacement, mm; force, N).
+    ``fit_range_mm`` is a manual range of recorded displacement; otherwise
+    :func:`auto_fit_range` chooses it. The same range is used for the per-stroke fits given as
+    ``strokes`` (pairs of arrays). The FEA force is evaluated at the deflection (see
+    :class:`SpringFit` for its zero).
     """
     if fea is not None and fea_slope_n_per_mm is not None:
         raise AnalysisError("fit: give either an FEA curve or an FEA slope, not both")
+    if zero not in ("onset", "recorded"):
+        raise AnalysisError(f"fit: zero must be 'onset' or 'recorded', not {zero!r}")
+    if fea_slope_n_per_mm is not None and not fea_slope_n_per_mm > 0:
+        raise AnalysisError("fit: the FEA slope must be positive (N/mm)")
     x = np.asarray(x_mm, dtype=float)
     y = np.asarray(force_n, dtype=float)
     lo, hi = fit_range_mm if fit_range_mm is not None else auto_fit_range(x, y)
@@ -303,24 +334,28 @@ def fit_spring(
         xs, ys = xs[sel], ys[sel]
         origin = fit_line(xs, ys, through_origin=True)
         inter = fit_line(xs, ys, through_origin=False)
+        if zero == "onset":
+            k = inter.k_n_per_mm
+            onset = -inter.intercept_n / k if k != 0 else 0.0
+        else:
+            k, onset = origin.k_n_per_mm, 0.0
+        defl = xs - onset
         factor = slope = None
         if fea is not None:
-            sim = fea.force_at(xs)
+            sim = fea.force_at(defl)
             inside = np.isfinite(sim)
-            covered = np.ptp(xs[inside]) if np.count_nonzero(inside) >= 2 else 0.0
+            covered = np.ptp(defl[inside]) if np.count_nonzero(inside) >= 2 else 0.0
             if np.count_nonzero(inside) < MIN_FIT_POINTS or covered < 0.5 * (hi - lo):
                 raise AnalysisError(
                     f"fit: the FEA data ({fea.disp_mm.min():g}..{fea.disp_mm.max():g} mm) "
-                    f"does not cover the fit range {lo:g}..{hi:g} mm"
+                    f"does not cover the fit range {lo - onset:g}..{hi - onset:g} mm of deflection"
                 )
             factor = correction_factor(ys[inside], sim[inside])
-            slope = fit_line(xs[inside], sim[inside], through_origin=True).k_n_per_mm
+            slope = fit_line(defl[inside], sim[inside], through_origin=True).k_n_per_mm
         elif fea_slope_n_per_mm is not None:
-            if not fea_slope_n_per_mm > 0:
-                raise AnalysisError("fit: the FEA slope must be positive (N/mm)")
-            factor = correction_factor(ys, fea_slope_n_per_mm * xs)
+            factor = correction_factor(ys, fea_slope_n_per_mm * defl)
             slope = float(fea_slope_n_per_mm)
-        return SpringFit(name, origin, inter, factor, slope, subs)
+        return SpringFit(name, k, onset, zero, origin, inter, factor, slope, subs)
 
     stroke_fits = tuple(
         one(np.asarray(sx, float), np.asarray(sy, float), f"{label} stroke {i + 1}", ())

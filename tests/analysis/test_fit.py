@@ -124,3 +124,25 @@ def test_per_stroke_fits_and_family_summary():
 def test_too_few_points_is_an_analysis_error():
     with pytest.raises(AnalysisError):
         fit_line(np.array([1.0, 2.0]), np.array([1.0, 2.0]))
+
+
+def spring_law(x, k, onset, toe=0.1, rated=3.0):
+    """A spring as the virtual rig models one: a seating toe, linear, then stiffening."""
+    delta = x - onset
+    f = np.where(delta <= -toe / 2, 0.0,
+                 np.where(delta < toe / 2, k * (delta + toe / 2) ** 2 / (2 * toe), k * delta))
+    return f + k * 0.3 * np.maximum(delta - rated, 0.0) ** 2
+
+
+def test_onset_zero_recovers_k_and_factor_despite_seating_and_stiffening():
+    rng = np.random.default_rng(11)
+    x = np.linspace(0, 4, 4000)
+    true_k = 0.57 * 0.3905
+    y = spring_law(x, true_k, onset=0.2) + rng.normal(0, 0.002, x.size)
+    fit = fit_spring(x, y, fea_slope_n_per_mm=0.3905)
+    assert fit.k_n_per_mm == pytest.approx(true_k, rel=0.01)
+    assert fit.onset_mm == pytest.approx(0.2, abs=0.02)
+    assert fit.factor == pytest.approx(0.57, abs=0.005)
+    assert fit.range_mm[1] <= 3.4  # the stiffening end is left out
+    recorded = fit_spring(x, y, zero="recorded")
+    assert recorded.k_n_per_mm < 0.97 * true_k  # the paper's fit is biased by the seating
