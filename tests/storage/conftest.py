@@ -44,7 +44,7 @@ def unwritable_dir(tmp_path):
     target = tmp_path / "ro"
     if _mount(target, "ro,size=64k"):
         yield target
-        subprocess.run(["umount", str(target)], check=False)
+        subprocess.run(["umount", "-l", str(target)], check=False)
     else:
         target.mkdir()
         target.chmod(0o555)
@@ -61,4 +61,4 @@ def small_disk(tmp_path):
     if not _mount(target, "size=1m"):
         pytest.skip("cannot mount a small tmpfs (needs root)")
     yield target
-    subprocess.run(["umount", str(target)], check=False)
+    subprocess.run(["umount", "-l", str(target)], check=False)
