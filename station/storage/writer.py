@@ -133,6 +133,7 @@ class RunWriter:
         source: str = "rig",
         profile: Any = None,
         extra: Mapping[str, Any] | None = None,
+        has_contact: bool = True,
         flush_interval_s: float = 0.25,
         min_free_bytes: int = DEFAULT_MIN_FREE_BYTES,
         durable: bool = True,
@@ -163,7 +164,7 @@ class RunWriter:
                 sample=sample, batch=safe_id(batch, fallback="default"), cut=cut,
                 operator=operator, mechanism=mechanism, rig=rig, spring=spring,
                 calibration=calibration, firmware=firmware, source=source,
-                profile=profile, extra=extra,
+                profile=profile, extra=extra, has_contact=has_contact,
             )
             h5.swmr_mode = True
             # Our own shared lock marks the file as being written: `station recover` leaves
@@ -358,7 +359,7 @@ class RunWriter:
 
 
 def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, spring,
-           calibration, firmware, source, profile, extra) -> None:
+           calibration, firmware, source, profile, extra, has_contact) -> None:
     """Create every group, dataset and attribute of the layout (before SWMR starts)."""
     h5.attrs["schema"] = layout.SCHEMA
     h5.attrs["schema_version"] = np.int64(layout.SCHEMA_VERSION)
@@ -393,7 +394,7 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     data.attrs["axes"] = "displacement"
     data.attrs["displacement_indices"] = np.int64(0)
     data.attrs["raw_counts"] = np.int64(1 if source == "rig" or source.startswith("rig") else 0)
-    data.attrs["has_contact"] = np.int64(1)
+    data.attrs["has_contact"] = np.int64(bool(has_contact))
     for name, dtype, ds_name, units in layout.COLUMNS:
         ds = data.create_dataset(
             ds_name, shape=(0,), maxshape=(None,), dtype=dtype,
