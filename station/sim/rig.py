@@ -1,0 +1,493 @@
+"""The virtual rig: the real firmware, on host modules, on a pseudo-terminal.
+
+:class:`VirtualRig` opens a pty, and in a thread of this process runs the very files that
+``station firmware install`` copies to the board (``station/firmware/boot.py`` then
+``code.py``) on the host versions of ``board``, ``busio``, ``usb_cdc``, ``supervisor``...
+(:mod:`station.sim.hostmods`), with the real ``adafruit_ads1x15`` driver talking to the
+register-level chip of :mod:`station.sim.ads1115`. The chip samples the bench physics
+(``source.pin_voltages(t_s)``, ``source.contact(t_s)``) on the rig's one clock, which is
+also what ``supervisor.ticks_ms()`` and ``time.sleep`` use. ``time_scale`` > 1 runs that
+clock faster than the wall clock (for demos and quick tests).
+
+The device path it reports is a symlink in a private temporary folder pointing at the
+pty's slave (like ``/dev/serial/by-id/...``): when a fault disconnects the rig, the pty is
+closed and a new one appears later under the same path.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import random
+import select
+import shutil
+import tempfile
+import threading
+import time
+import tty
+from collections import deque
+from pathlib import Path
+from typing import Any, Protocol
+
+from station.errors import SimulationError
+from station.sim import hostmods
+from station.sim.ads1115 import ADS1115, I2CBus
+from station.sim.faults import BANNER, FaultPlan, Ledger, WireFaults
+
+FIRMWARE_DIR = hostmods.FIRMWARE_DIR
+ADC_ADDRESS = 0x48
+
+
+class BenchSource(Protocol):
+    """What the rig needs from the bench physics (station.sim.physics provides it)."""
+
+    def pin_voltages(self, t_s: float) -> tuple[float, float, float, float]: ...
+
+    def contact(self, t_s: float) -> bool: ...
+
+
+class RestingBench:
+    """A bench at rest: no force (2.5 V), slider mid-travel, 5 V pot supply."""
+
+    def __init__(self, force_v: float = 2.5, wiper_v: float = 2.5, supply_v: float = 5.0) -> None:
+        self.volts = (force_v, wiper_v, supply_v, 0.0)
+
+    def pin_voltages(self, t_s: float) -> tuple[float, float, float, float]:
+        return self.volts  # type: ignore[return-value]
+
+    def contact(self, t_s: float) -> bool:
+        return False
+
+
+class RigClock:
+    """Seconds since the rig started, optionally running ``time_scale`` times faster."""
+
+    def __init__(self, time_scale: float = 1.0) -> None:
+        if time_scale <= 0:
+            raise SimulationError(f"time scale must be positive, not {time_scale}")
+        self.time_scale = time_scale
+        self._origin = time.monotonic()
+
+    def now_s(self) -> float:
+        return (time.monotonic() - self._origin) * self.time_scale
+
+    def wall_s(self, seconds: float) -> float:
+        return seconds / self.time_scale
+
+
+class _Halt(BaseException):
+    """Unwinds the firmware thread when the rig stops (not catchable by `except Exception`)."""
+
+
+class _Reset(BaseException):
+    """Unwinds the firmware for a reset; ``disconnect`` also takes the pty away for a while."""
+
+    def __init__(self, disconnect: bool = False) -> None:
+        super().__init__("disconnect" if disconnect else "reset")
+        self.disconnect = disconnect
+
+
+class PtyLink:
+    """The pty pair and the stable symlink the host opens."""
+
+    def __init__(self, link_path: Path) -> None:
+        self.link_path = link_path
+        self.master = -1
+        self.slave = -1
+        self.slave_path = ""
+        self.overflow_bytes = 0
+
+    def open(self) -> None:
+        master, slave = os.openpty()
+        tty.setraw(slave)
+        os.set_blocking(master, False)
+        self.master, self.slave = master, slave
+        self.slave_path = os.ttyname(slave)
+        tmp = self.link_path.with_name(self.link_path.name + ".new")
+        if tmp.is_symlink() or tmp.exists():
+            tmp.unlink()
+        os.symlink(self.slave_path, tmp)
+        os.replace(tmp, self.link_path)
+
+    def close(self) -> None:
+        for fd in (self.master, self.slave):
+            if fd >= 0:
+                try:
+                    os.close(fd)
+                except OSError:
+                    pass
+        self.master = self.slave = -1
+        try:
+            self.link_path.unlink()
+        except FileNotFoundError:
+            pass
+
+    @property
+    def is_open(self) -> bool:
+        return self.master >= 0
+
+    def read_available(self) -> bytes:
+        try:
+            return os.read(self.master, 65536)
+        except BlockingIOError:
+            return b""
+        except OSError as exc:
+            if exc.errno == errno.EIO:  # no process has the slave open
+                return b""
+            raise
+
+    def wait_readable(self, timeout_s: float) -> bool:
+        if timeout_s <= 0:
+            return False
+        readable, _, _ = select.select([self.master], [], [], timeout_s)
+        return bool(readable)
+
+    def write(self, data: bytes, give_up_s: float = 1.0) -> None:
+        """Write everything, waiting while the host is slow; past ``give_up_s`` drop the rest
+        (nobody is reading: on a board the USB stack would drop it too)."""
+        view = memoryview(data)
+        deadline = time.monotonic() + give_up_s
+        while view:
+            try:
+                n = os.write(self.master, view)
+                view = view[n:]
+                continue
+            except BlockingIOError:
+                pass
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self.overflow_bytes += len(view)
+                return
+            select.select([], [self.master], [], min(remaining, 0.05))
+
+
+class HostSerial:
+    """``usb_cdc.data`` on the host: the CircuitPython ``usb_cdc.Serial`` API on the pty."""
+
+    def __init__(self, machine: "Machine") -> None:
+        self._machine = machine
+        self._rx = bytearray()
+        self.timeout = 1.0
+        self.write_timeout = None
+
+    def _fill(self) -> None:
+        self._machine.checkpoint()
+        self._rx += self._machine.link.read_available()
+
+    @property
+    def in_waiting(self) -> int:
+        self._fill()
+        return len(self._rx)
+
+    @property
+    def out_waiting(self) -> int:
+        return 0
+
+    @property
+    def connected(self) -> bool:
+        return self._machine.link_connected()
+
+    def read(self, size: int = 1) -> bytes:
+        self._fill()
+        if len(self._rx) < size and self.timeout:
+            deadline = self._machine.clock.now_s() + self.timeout
+            while len(self._rx) < size:
+                remaining = deadline - self._machine.clock.now_s()
+                if remaining <= 0:
+                    break
+                self._machine.wait_input(remaining)
+                self._fill()
+        out = bytes(self._rx[:size])
+        del self._rx[:size]
+        return out
+
+    def readinto(self, buf) -> int:
+        data = self.read(len(buf))
+        buf[: len(data)] = data
+        return len(data)
+
+    def readline(self, size: int = -1) -> bytes:
+        self._fill()
+        i = self._rx.find(b"\n")
+        n = len(self._rx) if i < 0 else i + 1
+        if size >= 0:
+            n = min(n, size)
+        out = bytes(self._rx[:n])
+        del self._rx[:n]
+        return out
+
+    def write(self, buf) -> int:
+        return self._machine.transmit(bytes(buf))
+
+    def flush(self) -> None:
+        return None
+
+    def reset_input_buffer(self) -> None:
+        self._fill()
+        self._rx.clear()
+
+    def reset_output_buffer(self) -> None:
+        return None
+
+
+class Machine:
+    """One emulated Trinket M0 with its ADS1115, contact switch and USB link."""
+
+    contact_pin_name = "D3"
+
+    def __init__(
+        self,
+        source: BenchSource,
+        *,
+        clock: RigClock,
+        link: PtyLink,
+        faults: WireFaults,
+        firmware_dir: Path = FIRMWARE_DIR,
+        console_lines: int = 200,
+    ) -> None:
+        self.clock = clock
+        self.link = link
+        self.faults = faults
+        self.firmware_dir = Path(firmware_dir)
+        self.console: deque[str] = deque(maxlen=console_lines)
+        self._source_lock = threading.Lock()
+        self._source = source
+        self._halt = threading.Event()
+        self._input = threading.Event()
+        self.i2c_pullups = not faults.plan.no_pullups
+        self.bus = I2CBus()
+        self.bus.fault = faults.i2c_hook if faults.plan.i2c else None
+        self.chip = ADS1115(source, self, override=faults.adc_override)
+        if not faults.plan.no_adc:
+            self.bus.devices[ADC_ADDRESS] = self.chip
+        self._boot_s = 0.0
+        self._booting = False
+        self._data_enabled = False
+        self.boots = 0
+        self.last_error: str | None = None
+
+    # -- time ------------------------------------------------------------------------------
+    def now_s(self) -> float:
+        return self.clock.now_s()
+
+    def ms_since_boot(self) -> int:
+        return int((self.clock.now_s() - self._boot_s) * 1000.0)
+
+    def sleep(self, seconds: float) -> None:
+        self.checkpoint()
+        if seconds > 0 and self._halt.wait(self.clock.wall_s(seconds)):
+            raise _Halt()
+
+    def wait_input(self, seconds: float) -> None:
+        """Sleep until the host sends bytes or ``seconds`` of rig time pass."""
+        if self._halt.is_set():
+            raise _Halt()
+        wall = min(self.clock.wall_s(seconds), 0.1)  # wake up for timed faults and stop
+        if self.link.is_open:
+            self.link.wait_readable(wall)
+        elif self._halt.wait(wall):
+            raise _Halt()
+
+    # -- the bench ---------------------------------------------------------------------------
+    @property
+    def source(self) -> BenchSource:
+        return self._source
+
+    def mount(self, source: BenchSource) -> None:
+        with self._source_lock:
+            self._source = source
+            self.chip.set_source(source)
+
+    def contact_closed(self) -> bool:
+        source = self._source
+        contact = getattr(source, "contact", None)
+        return bool(contact(self.clock.now_s())) if contact is not None else False
+
+    # -- USB ---------------------------------------------------------------------------------
+    def usb_enable(self, *, console: bool, data: bool) -> None:
+        if not self._booting:
+            raise RuntimeError("Cannot change USB devices now")  # as on the board, after boot.py
+        self._data_enabled = data
+
+    def link_connected(self) -> bool:
+        return self.link.is_open
+
+    def checkpoint(self) -> None:
+        """Where the firmware touches the outside world: stop, and timed faults, act here."""
+        if self._halt.is_set():
+            raise _Halt()
+        event = self.faults.due(self.clock.now_s())
+        if event == "stall":
+            self.sleep(self.faults.plan.stall_s)
+        elif event == "reset":
+            raise _Reset()
+        elif event == "disconnect":
+            raise _Reset(disconnect=True)
+
+    def transmit(self, data: bytes) -> int:
+        self.checkpoint()
+        out, stall_s = self.faults.transmit(data)
+        if stall_s:
+            self.sleep(stall_s)
+        if out and self.link.is_open:
+            self.link.write(out)
+        return len(data)
+
+    def request_reload(self) -> None:
+        raise _Reset()
+
+    # -- running -----------------------------------------------------------------------------
+    def _print(self, *args: Any, sep: str = " ", end: str = "\n", **_: Any) -> None:
+        self.console.append(sep.join(str(a) for a in args))
+
+    def _boot(self) -> None:
+        """Power-on: chip reset, ticks restart, boot.py, then code.py on a fresh module set."""
+        self.boots += 1
+        self.faults.ledger.boot()
+        self.chip.power_on_reset()
+        self._boot_s = self.clock.now_s()
+        modules = hostmods.load_modules(self)
+        self._booting = True
+        self._data_enabled = False
+        try:
+            boot_py = self.firmware_dir / "boot.py"
+            if boot_py.exists():
+                hostmods.run_firmware(boot_py, modules, self._print)
+        finally:
+            self._booting = False
+        modules["usb_cdc"].data = HostSerial(self) if self._data_enabled else None
+        hostmods.run_firmware(self.firmware_dir / "code.py", modules, self._print)
+        self._print("Code done running.")
+
+    def run(self) -> None:
+        """The firmware thread: boot, run, and boot again after a reset, until halted."""
+        foreign = self.faults.plan.foreign
+        while not self._halt.is_set():
+            try:
+                try:
+                    if foreign:
+                        self.faults.ledger.inject("foreign")
+                        _run_foreign(self, foreign)
+                    else:
+                        self._boot()
+                except Exception as exc:  # noqa: BLE001 - a crash: the board would stop here
+                    self.last_error = f"{type(exc).__name__}: {exc}"
+                    self._print("Traceback (most recent call last):", self.last_error)
+                # code.py ended or crashed: CircuitPython idles until a reset or reload.
+                while True:
+                    self.sleep(0.2)
+            except _Halt:
+                return
+            except _Reset as reset:
+                if reset.disconnect:
+                    self.link.close()
+                    if self._halt.wait(self.clock.wall_s(self.faults.plan.down_s)):
+                        return
+                    self.link.open()
+                elif self.link.is_open:
+                    self.link.write(BANNER)
+
+    def halt(self) -> None:
+        self._halt.set()
+
+
+def _run_foreign(machine: Machine, kind: str) -> None:
+    """Something on the port that is not a station rig."""
+    link = machine.link
+    if kind == "gps":
+        n = 0
+        while True:
+            n += 1
+            sentence = f"GPGGA,{120000 + n:06d}.00,4807.038,N,01131.000,E,1,08,0.9,545.4,M,,M,,"
+            checksum = 0
+            for ch in sentence.encode():
+                checksum ^= ch
+            link.write(f"${sentence}*{checksum:02X}\r\n".encode())
+            machine.sleep(1.0)
+            link.read_available()
+    # The CircuitPython console: a banner, then the REPL echoing what it is sent.
+    link.write(BANNER.replace(b"code.py output:\r\n", b"") + b"\r\n>>> ")
+    while True:
+        machine.wait_input(1.0)
+        machine.checkpoint()
+        data = link.read_available()
+        if data:
+            echo = data.replace(b"\r", b"\r\n>>> ")
+            link.write(echo)
+
+
+class VirtualRig:
+    """A virtual station rig on a pseudo-terminal, running the real firmware in a thread.
+
+    ``VirtualRig(source=..., faults="drop=0.01", seed=1).start()`` returns the device path to
+    open with pyserial; ``mount(source)`` swaps the bench physics under test while it runs;
+    ``stop()`` halts the firmware, closes the pty and returns the :class:`Ledger`.
+    """
+
+    def __init__(
+        self,
+        source: BenchSource | None = None,
+        *,
+        faults: FaultPlan | str | None = None,
+        ledger: Ledger | None = None,
+        seed: int | None = 0,
+        time_scale: float = 1.0,
+        firmware_dir: Path | str = FIRMWARE_DIR,
+    ) -> None:
+        plan = faults if isinstance(faults, FaultPlan) else FaultPlan.parse(faults)
+        self.plan = plan
+        self.seed = seed
+        self.ledger = ledger if ledger is not None else Ledger(plan, seed)
+        self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
+        self.link = PtyLink(self._dir / "rig")
+        self.clock = RigClock(time_scale)
+        self.faults = WireFaults(plan, self.ledger, random.Random(seed))
+        self.machine = Machine(
+            source if source is not None else RestingBench(),
+            clock=self.clock,
+            link=self.link,
+            faults=self.faults,
+            firmware_dir=Path(firmware_dir),
+        )
+        self._thread: threading.Thread | None = None
+
+    @property
+    def path(self) -> str:
+        """The device path (a symlink to the current pty; stable across disconnects)."""
+        return str(self.link.link_path)
+
+    @property
+    def console(self) -> list[str]:
+        """What the firmware printed on its console (the REPL channel), most recent last."""
+        return list(self.machine.console)
+
+    def start(self) -> str:
+        if self._thread is not None:
+            raise SimulationError("the virtual rig is already running")
+        self.link.open()
+        self._thread = threading.Thread(target=self.machine.run, name="virtual-rig", daemon=True)
+        self._thread.start()
+        return self.path
+
+    def mount(self, source: BenchSource) -> None:
+        """Swap the bench physics (thread-safe; the next conversion sees the new source)."""
+        self.machine.mount(source)
+
+    def stop(self, timeout_s: float = 5.0) -> Ledger:
+        self.machine.halt()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+            if self._thread.is_alive():
+                raise SimulationError("the virtual rig's firmware thread did not stop")
+        self.ledger.overflow_bytes = self.link.overflow_bytes
+        self.link.close()
+        shutil.rmtree(self._dir, ignore_errors=True)
+        return self.ledger
+
+    def __enter__(self) -> "VirtualRig":
+        if self._thread is None:
+            self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
