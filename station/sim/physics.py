@@ -17,6 +17,7 @@ See docs/virtual-rig.md for the physics and the nominal calibrations.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import threading
@@ -200,8 +201,18 @@ def mechanism_tables(true_mechanism: Any, friction: float, step_mm: float) -> tu
     """(d_mm, conservative_n, friction_n) from the model's exact estimator, computed once per mount.
 
     The estimator gives press (forward) and release (reverse) curves; their mean is the
-    springs-and-profile force, half their difference the friction at ``friction``.
+    springs-and-profile force, half their difference the friction at ``friction``. Results are
+    cached (read-only arrays): re-mounting the same cut costs nothing.
     """
+    try:
+        hash(true_mechanism)
+    except TypeError:  # an unhashable mechanism: compute without the cache
+        return _exact_tables.__wrapped__(true_mechanism, float(friction), float(step_mm))
+    return _exact_tables(true_mechanism, float(friction), float(step_mm))
+
+
+@functools.lru_cache(maxsize=32)
+def _exact_tables(true_mechanism: Any, friction: float, step_mm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     from station.model.estimator import estimate
 
     est = estimate(true_mechanism, mode="exact", step_mm=step_mm, friction=friction)
@@ -209,8 +220,12 @@ def mechanism_tables(true_mechanism: Any, friction: float, step_mm: float) -> tu
     forward = np.asarray(est.forward_n, dtype=float)
     reverse = np.asarray(est.reverse_n, dtype=float)
     if d.size < 2 or not (np.all(np.isfinite(forward)) and np.all(np.isfinite(reverse))):
-        raise SimulationError(f"the estimator gave no usable curve for {getattr(true_mechanism, 'label', 'this mechanism')}")
-    return d, (forward + reverse) / 2.0, np.maximum((forward - reverse) / 2.0, 0.0)
+        label = getattr(true_mechanism, "label", "this mechanism")
+        raise SimulationError(f"the estimator gave no usable curve for {label}")
+    tables = (d, (forward + reverse) / 2.0, np.maximum((forward - reverse) / 2.0, 0.0))
+    for table in tables:
+        table.flags.writeable = False
+    return tables
 
 
 def _mechanism_source(config: BenchConfig, nominal: Any) -> "BenchSource":

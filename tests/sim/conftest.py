@@ -43,7 +43,21 @@ def _install_stand_in_estimator() -> None:
     sys.modules["station.model.estimator"] = module
 
 
-if importlib.util.find_spec("station.model.estimator") is None:
+def _exact_mode_available() -> bool:
+    if importlib.util.find_spec("station.model.estimator") is None:
+        return False
+    try:
+        from station.model import generators
+        from station.model.estimator import estimate
+        from station.model.mechanism import Mechanism
+
+        estimate(Mechanism(left=generators.flat()), mode="exact", step_mm=1.0)
+    except ImportError:
+        return False
+    return True
+
+
+if not _exact_mode_available():
     _install_stand_in_estimator()
 
 
