@@ -1,0 +1,152 @@
+"""The Textual bench app: a thin layer over the UI-free core.
+
+The App owns the bench (the rig connection, and in demo mode the virtual rig): it opens it on
+mount and closes it on unmount. Screens call the core only from thread workers and show every
+:class:`~station.errors.StationError` as a dialog or notification in the technician's words.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from textual import work
+from textual.app import App
+from textual.binding import Binding
+from textual.worker import Worker, WorkerState
+
+from station.errors import StationError
+from station.ui.dialogs.help import HelpScreen
+from station.ui.dialogs.message import ErrorDialog
+from station.ui.screens.batch import BatchScreen
+from station.ui.screens.compare import CompareScreen
+from station.ui.screens.live import LiveScreen
+from station.ui.screens.report import ReportScreen
+from station.ui.screens.rig import RigScreen
+from station.ui.screens.runs import RunsScreen
+from station.ui.screens.springs import SpringsScreen
+from station.ui.widgets.navbar import SCREENS
+from station.workflow.bench import Bench
+from station.workflow.plan import BatchPlan
+
+
+class RigChanged:
+    """Marker base: screens with ``rig_changed()`` are told when the connection changes."""
+
+
+class StationApp(App[None]):
+    """The station. ``bench`` is created by the caller and opened when the app mounts."""
+
+    TITLE = "Shape-Haptics Station"
+    CSS_PATH = "app.tcss"
+    MODES = {
+        "rig": RigScreen,
+        "batch": BatchScreen,
+        "live": LiveScreen,
+        "runs": RunsScreen,
+        "springs": SpringsScreen,
+        "compare": CompareScreen,
+        "report": ReportScreen,
+    }
+    BINDINGS = [
+        *(
+            Binding(key, f"switch_mode('{mode}')", label, show=False)
+            for mode, key, label in SCREENS
+        ),
+        Binding("question_mark,f1", "help", "Help"),
+        Binding("q", "quit", "Quit"),
+    ]
+
+    def __init__(
+        self,
+        bench: Bench,
+        *,
+        plan: BatchPlan | None = None,
+        start: str = "rig",
+        connect: bool = True,
+    ) -> None:
+        super().__init__()
+        self.bench = bench
+        self.plan = plan
+        """The batch plan shown on the Batch screen (the demo batch in demo mode)."""
+        self.runner = None
+        """The running :class:`~station.workflow.runner.BatchRunner`, once a batch starts."""
+        self.last_report: Path | None = None
+        self._start = start
+        self._connect = connect
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.bench.runs_dir
+
+    def on_mount(self) -> None:
+        self.switch_mode(self._start)
+        if self._connect:
+            self.open_rig(None)
+
+    def on_unmount(self) -> None:
+        self.bench.close()
+
+    # -- the rig ------------------------------------------------------------------------------
+    @work(thread=True, exclusive=True, exit_on_error=False, group="rig")
+    def open_rig(self, port: str | None) -> None:
+        """Open the bench (start the virtual rig in demo mode) and connect to ``port``."""
+        self.call_from_thread(self.set_rig_text, "Rig: connecting…", "")
+        try:
+            identity = self.bench.connect(port)
+        except StationError:
+            self.call_from_thread(self.set_rig_text, "Rig: not connected", "-lost")
+            self.call_from_thread(self.switch_mode, "rig")
+            raise
+        self.call_from_thread(self.rig_connected, identity)
+
+    def rig_connected(self, identity: str) -> None:
+        self.set_rig_text(f"Rig: {self.bench.port_label} · {identity}", "-connected")
+        self.notify(f"Connected: {identity}", title="Rig")
+        for screen in self._all_screens():
+            hook = getattr(screen, "rig_changed", None)
+            if hook:
+                hook()
+
+    def set_rig_text(self, text: str, cls: str) -> None:
+        from station.ui.widgets.status import RigStatus
+
+        self._rig_text, self._rig_cls = text, cls
+        for status in self.screen.query(RigStatus):
+            self._apply_rig_status(status)
+
+    def _apply_rig_status(self, status) -> None:
+        status.text = getattr(self, "_rig_text", "Rig: not connected")
+        status.set_class(getattr(self, "_rig_cls", "") == "-connected", "-connected")
+        status.set_class(getattr(self, "_rig_cls", "") == "-lost", "-lost")
+
+    def _all_screens(self):
+        for mode in self.MODES:
+            try:
+                stack = self._screen_stacks.get(mode) or []
+            except AttributeError:
+                stack = []
+            yield from stack
+
+    # -- errors -------------------------------------------------------------------------------
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        if event.state is WorkerState.ERROR:
+            self.show_error(event.worker.error)
+
+    def show_error(self, error: BaseException | None) -> None:
+        """Every error the technician sees goes through here: words, never a traceback."""
+        if isinstance(error, StationError):
+            if len(error.message) > 110:
+                self.push_screen(ErrorDialog(error.title, error.message))
+            else:
+                self.notify(error.message, title=error.title, severity="error", timeout=8)
+        else:
+            self.push_screen(
+                ErrorDialog(
+                    "Unexpected problem",
+                    f"{type(error).__name__}: {error}\n\nThe data already recorded is kept. "
+                    "If this repeats, run with STATION_DEBUG=1 and report it.",
+                )
+            )
+
+    def action_help(self) -> None:
+        self.push_screen(HelpScreen())

@@ -1,0 +1,33 @@
+"""What every station screen shares: the navigation bar, the rig status line, the footer."""
+
+from __future__ import annotations
+
+from textual.app import ComposeResult
+from textual.screen import Screen
+from textual.widgets import Footer
+
+from station.ui.widgets.navbar import NavBar
+from station.ui.widgets.status import RigStatus
+
+
+class StationScreen(Screen):
+    """Subclasses set ``MODE`` and implement ``compose_body()``."""
+
+    MODE = ""
+
+    def compose(self) -> ComposeResult:
+        yield NavBar(self.MODE)
+        yield RigStatus()
+        yield from self.compose_body()
+        yield Footer()
+
+    def compose_body(self) -> ComposeResult:
+        yield from ()
+
+    def on_screen_resume(self) -> None:
+        for status in self.query(RigStatus):
+            self.app._apply_rig_status(status)
+
+    @property
+    def bench(self):
+        return self.app.bench

@@ -1,0 +1,340 @@
+"""Batch: the plan, then cut by cut: mount -> tare -> record -> review -> next.
+
+Enter always does the obvious next step, and the prompt line says what it is. The state
+machine is :class:`station.workflow.runner.BatchRunner`; this screen only shows it and runs
+the bench's blocking calls in workers.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.widgets import DataTable, ProgressBar, Static
+
+from station.errors import StationError
+from station.ui.dialogs.message import TextDialog
+from station.ui.screens.base import StationScreen
+from station.ui.widgets.fdplot import FDPlot
+from station.ui.widgets.traces import trace_series
+from station.workflow.plan import load_plan, save_plan
+from station.workflow.runner import BatchRunner, Phase, StepStatus
+
+STATUS_MARK = {
+    StepStatus.PENDING: "·",
+    StepStatus.RECORDED: "review",
+    StepStatus.ACCEPTED: "✓ ok",
+    StepStatus.FLAGGED: "⚑ flag",
+}
+
+
+class BatchScreen(StationScreen):
+    MODE = "batch"
+    CSS_PATH = "batch.tcss"
+    # Enter does the obvious next step; the footer names it (one Enter binding per phase,
+    # check_action enables the one that applies).
+    BINDINGS = [
+        Binding("enter", "next('start')", "Start: tare & record", priority=True),
+        Binding("enter", "next('measure')", "Tare & record", priority=True),
+        Binding("enter", "next('recording')", "Recording…", priority=True),
+        Binding("enter", "next('accept')", "Accept", priority=True),
+        Binding("enter", "next('report')", "Write report", priority=True),
+        Binding("r", "retake", "Retake"),
+        Binding("f", "flag", "Flag + note"),
+        Binding("x", "stop", "Stop recording"),
+        Binding("l", "load", "Load plan"),
+        Binding("s", "save", "Save plan"),
+        Binding("e", "edit", "Cuts×cycles"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._stop = threading.Event()
+        self._busy = False
+        self._estimate = None
+
+    def compose_body(self) -> ComposeResult:
+        with Horizontal(id="batch-body"):
+            with Vertical(id="steps-pane"):
+                yield Static("", id="plan-title", classes="panel-title")
+                yield DataTable(id="steps", cursor_type="row", zebra_stripes=True)
+            with Vertical(id="run-pane"):
+                yield Static("", id="prompt", classes="prompt")
+                yield ProgressBar(id="progress", show_eta=False)
+                yield Static("", id="detail", classes="hint")
+                yield FDPlot(id="plot")
+
+    def on_mount(self) -> None:
+        table = self.query_one("#steps", DataTable)
+        table.add_columns("Cut", "Profile", "Status")
+        table.can_focus = False
+        self.refresh_view()
+        self.set_interval(0.25, self._poll_trace)
+
+    # -- view ---------------------------------------------------------------------------------
+    @property
+    def runner(self) -> BatchRunner | None:
+        return self.app.runner
+
+    def refresh_view(self) -> None:
+        self.refresh_bindings()
+        plan = self.app.plan
+        title = self.query_one("#plan-title", Static)
+        table = self.query_one("#steps", DataTable)
+        prompt = self.query_one("#prompt", Static)
+        progress = self.query_one("#progress", ProgressBar)
+        table.clear()
+        if plan is None:
+            title.update("No batch plan")
+            prompt.update("Press l to load a batch plan (TOML).")
+            progress.update(total=1, progress=0)
+            return
+        title.update(
+            f"{plan.name}: {len(plan.profiles)} profiles × {plan.cuts} cuts × {plan.cycles} cycles"
+        )
+        runner = self.runner
+        for step in plan.steps():
+            spec = plan.profiles[step.index]
+            status = STATUS_MARK[runner.record(step).status] if runner else "·"
+            if runner and runner.step == step and runner.phase is Phase.RECORD:
+                status = "● rec"
+            table.add_row(f"{step.label}{step.cut}", spec.name[:12], status, key=step.key)
+        if runner is None:
+            first = plan.steps()[0]
+            resumable = (self.app.runs_dir / plan.name / "batch-state.json").exists()
+            if resumable:
+                prompt.update(f"Batch {plan.name} was started before: press Enter to resume it.")
+            else:
+                spec = plan.profiles[first.index]
+                prompt.update(
+                    f"Mount profile {spec.label} ({spec.name}), cut 1 of {plan.cuts}, "
+                    "leave it at rest, then press Enter."
+                )
+            progress.update(total=len(plan.steps()), progress=0)
+            return
+        done, total = runner.progress
+        progress.update(total=total, progress=done)
+        text = runner.prompt()
+        if runner.phase is Phase.MOUNT:
+            text = text.replace("then press Enter.", "leave it at rest, then press Enter.")
+        elif runner.phase is Phase.DONE:
+            text += " Press Enter to write the report."
+        prompt.update(text)
+        if runner.step is not None:
+            row = table.get_row_index(runner.step.key)
+            table.move_cursor(row=row)
+
+    def _poll_trace(self) -> None:
+        """Repaint the live curve; the acquisition thread has stored every sample already."""
+        if not self._busy:
+            return
+        trace = self.bench.trace()
+        self._show_trace(trace)
+
+    def _show_trace(self, trace) -> None:
+        plan = self.app.plan
+        self.query_one("#plot", FDPlot).show(trace_series(trace, self._estimate))
+        cycles = plan.cycles if plan else 0
+        self.query_one("#detail", Static).update(
+            f"{trace.state_label}   cycle {min(trace.cycles + 1, cycles)} of {cycles}   "
+            f"{trace.last_force_n:6.2f} N   {trace.last_disp_mm:5.2f} mm   {trace.samples} samples"
+        )
+
+    # -- actions ------------------------------------------------------------------------------
+    def _enter_step(self) -> str:
+        runner = self.runner
+        if runner is None:
+            return "start"
+        if self._busy:
+            return "recording"
+        return {
+            Phase.MOUNT: "measure", Phase.TARE: "measure", Phase.RECORD: "recording",
+            Phase.REVIEW: "accept", Phase.DONE: "report",
+        }[runner.phase]
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        runner = self.runner
+        if action == "next":
+            return parameters[0] == self._enter_step()
+        if action in ("retake", "flag"):
+            return runner is not None and runner.phase is Phase.REVIEW and not self._busy
+        if action == "stop":
+            return self._busy
+        if action in ("load", "edit"):
+            return runner is None
+        return True
+
+    def action_next(self, _step: str = "") -> None:
+        plan = self.app.plan
+        if plan is None:
+            self.action_load()
+            return
+        if self._busy:
+            self.notify("Recording: press and release the slider; x stops early.")
+            return
+        if self.runner is None:
+            try:
+                self.app.runner = BatchRunner.open(plan, self.app.runs_dir)
+            except StationError as exc:
+                self.app.show_error(exc)
+                return
+            self.app.plan = self.app.runner.plan
+            if self.app.runner.phase is not Phase.MOUNT or self.app.runner.progress[0]:
+                self.refresh_view()  # resumed: show where it stands before doing anything
+                return
+        runner = self.runner
+        if runner.phase in (Phase.MOUNT, Phase.TARE):
+            self._busy = True
+            self._stop.clear()
+            self.refresh_bindings()
+            self.measure_cut()
+        elif runner.phase is Phase.REVIEW:
+            runner.accept()
+            self.refresh_view()
+        elif runner.phase is Phase.DONE:
+            self.app.switch_mode("report")
+            self.app.screen.action_generate()
+
+    def action_retake(self) -> None:
+        if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:
+            self.runner.retake()
+            self.refresh_view()
+            self.notify("Recording kept on disk; press Enter to record this cut again.")
+
+    def action_flag(self) -> None:
+        if not (self.runner and self.runner.phase is Phase.REVIEW):
+            return
+
+        def flagged(note: str | None) -> None:
+            if note is not None and self.runner and self.runner.phase is Phase.REVIEW:
+                self.runner.flag(note)
+                self.refresh_view()
+
+        self.app.push_screen(
+            TextDialog("Flag this cut", "Why? (kept with the run and in the report)",
+                       placeholder="e.g. burr on the left edge"),
+            flagged,
+        )
+
+    def action_stop(self) -> None:
+        if self._busy:
+            self._stop.set()
+
+    def action_load(self) -> None:
+        if self._busy:
+            return
+
+        def chosen(path: str | None) -> None:
+            if not path:
+                return
+            try:
+                self.app.plan = load_plan(Path(path).expanduser())
+            except StationError as exc:
+                self.app.show_error(exc)
+                return
+            self.app.runner = None
+            self.refresh_view()
+
+        self.app.push_screen(TextDialog("Load a batch plan", "Plan file (TOML):", "plan.toml"), chosen)
+
+    def action_save(self) -> None:
+        plan = self.app.plan
+        if plan is None:
+            return
+
+        def chosen(path: str | None) -> None:
+            if path:
+                try:
+                    saved = save_plan(plan, Path(path).expanduser())
+                except StationError as exc:
+                    self.app.show_error(exc)
+                    return
+                self.notify(f"Plan saved to {saved}")
+
+        self.app.push_screen(
+            TextDialog("Save the batch plan", "Plan file (TOML):", f"{plan.name}.toml"), chosen
+        )
+
+    def action_edit(self) -> None:
+        plan = self.app.plan
+        if plan is None or self.runner is not None:
+            self.notify("Cuts and cycles can be changed before the batch starts.")
+            return
+
+        def chosen(text: str | None) -> None:
+            if not text:
+                return
+            try:
+                cuts, cycles = (int(v) for v in text.lower().replace("×", "x").split("x"))
+                self.app.plan = plan.with_changes(cuts=cuts, cycles=cycles)
+            except (ValueError, StationError):
+                self.notify("Write it as cuts x cycles, e.g. 3 x 3.", severity="warning")
+                return
+            self.refresh_view()
+
+        self.app.push_screen(
+            TextDialog("Cuts × cycles", "Cuts per profile x cycles per cut:",
+                       f"{plan.cuts} x {plan.cycles}"),
+            chosen,
+        )
+
+    # -- the cut ------------------------------------------------------------------------------
+    @work(thread=True, exclusive=True, exit_on_error=False, group="cut")
+    def measure_cut(self) -> None:
+        """Mount (virtual rig), tare, record; every blocking call runs here, off the UI."""
+        runner = self.runner
+        step = runner.step
+        spec = runner.plan.profiles[step.index]
+        try:
+            if runner.phase is Phase.MOUNT:
+                self.bench.mount(runner.plan, spec, step.cut)
+                runner.mounted()
+            self._estimate = self.bench.estimate(runner.plan, spec)
+            self.app.call_from_thread(self._say, f"Taring… leave {spec.label} at rest.")
+            offset = self.bench.tare()
+            runner.tared()
+            self.app.call_from_thread(
+                self._say,
+                f"Tared ({offset:+.3f} N). Press and release {spec.label} "
+                f"{runner.plan.cycles} times…",
+                True,
+            )
+            result = self.bench.record(runner, step, self._stop)
+            runner.recorded(result.path)
+            self.app.call_from_thread(self._recorded, result)
+        except BaseException:
+            if runner.phase is Phase.RECORD:
+                runner.recording_failed()
+            self.app.call_from_thread(self._idle)
+            raise
+
+    def _say(self, text: str, table: bool = False) -> None:
+        self.query_one("#prompt", Static).update(text)
+        if table:
+            self.refresh_view()
+            self.query_one("#prompt", Static).update(text)
+
+    def _idle(self) -> None:
+        self._busy = False
+        self.refresh_view()
+
+    def _recorded(self, result) -> None:
+        self._busy = False
+        self._show_trace(self.bench.trace())
+        if result.status != "ok":
+            self.notify(
+                f"{result.reason} The run is kept as '{result.status}'. "
+                "Reconnect the rig (screen 1), then r retakes this cut.",
+                title="Recording stopped",
+                severity="warning",
+                timeout=12,
+            )
+        self.refresh_view()
+
+    def rig_changed(self) -> None:
+        if self.is_mounted:
+            self.refresh_view()

@@ -1,0 +1,153 @@
+"""Runs: browse and filter the run files, open one (plot, metadata, notes, status)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.widgets import DataTable, Input, Static
+
+from station.ui.dialogs.message import TextDialog
+from station.ui.screens.base import StationScreen
+from station.ui.widgets.fdplot import FDPlot, Series
+from station.ui.widgets.traces import PRESS_COLOR, RELEASE_COLOR
+
+
+class RunsScreen(StationScreen):
+    MODE = "runs"
+    CSS_PATH = "runs.tcss"
+    BINDINGS = [
+        Binding("slash", "filter", "Filter"),
+        Binding("n", "note", "Note"),
+        Binding("g", "toggle_flag", "Flag on/off"),
+        Binding("f5", "reload", "Reload"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._infos: list = []
+        self._open: Path | None = None
+
+    def compose_body(self) -> ComposeResult:
+        yield Input(placeholder="filter: batch, sample, status…  (/ to type, Enter to open)", id="filter")
+        with Horizontal(id="runs-body"):
+            yield DataTable(id="runs", cursor_type="row", zebra_stripes=True)
+            with Vertical(id="run-detail"):
+                yield FDPlot(id="run-plot")
+                with VerticalScroll(id="run-meta-box"):
+                    yield Static("Select a run and press Enter.", id="run-meta")
+
+    def on_mount(self) -> None:
+        table = self.query_one("#runs", DataTable)
+        table.add_columns("Batch", "Sample", "Status", "Samples")
+        table.focus()
+        self.action_reload()
+
+    def on_screen_resume(self) -> None:
+        super().on_screen_resume()
+        if self.is_mounted:
+            self.action_reload()
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="runs")
+    def action_reload(self) -> None:
+        from station.storage.listing import list_runs
+
+        infos = list_runs(self.app.runs_dir) if self.app.runs_dir.exists() else []
+        self.app.call_from_thread(self._fill, infos)
+
+    def _fill(self, infos) -> None:
+        self._infos = list(infos)
+        words = self.query_one("#filter", Input).value.lower().split()
+        table = self.query_one("#runs", DataTable)
+        table.clear()
+        for info in self._infos:
+            status = info.status + (" ⚑" if info.flagged else "")
+            text = f"{info.batch} {info.sample} {status} {info.path.name}".lower()
+            if all(w in text for w in words):
+                table.add_row(info.batch, info.sample, status, str(info.n_samples), key=str(info.path))
+        if not table.row_count:
+            self.query_one("#run-meta", Static).update(
+                "No runs here yet." if not self._infos else "No run matches the filter."
+            )
+
+    def on_input_changed(self, event: Input.Changed) -> None:
+        self._fill(self._infos)
+
+    def on_input_submitted(self) -> None:
+        self.query_one("#runs", DataTable).focus()
+
+    def on_key(self, event) -> None:
+        if event.key == "escape" and self.focused is self.query_one("#filter", Input):
+            self.query_one("#runs", DataTable).focus()
+            event.stop()
+
+    def action_filter(self) -> None:
+        self.query_one("#filter", Input).focus()
+
+    def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
+        self.open_run(Path(event.row_key.value))
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="open")
+    def open_run(self, path: Path) -> None:
+        from station.storage.reader import load_run
+
+        run = load_run(path)
+        self.app.call_from_thread(self._show, run)
+
+    def _show(self, run) -> None:
+        self._open = run.path
+        data = run.data
+        d, f, direction = data["disp_mm"].to_numpy(), data["force_n"].to_numpy(), data["direction"].to_numpy()
+        self.query_one("#run-plot", FDPlot).show(
+            [
+                Series(d, _mask(f, direction >= 0), "press", PRESS_COLOR),
+                Series(d, _mask(f, direction < 0), "release", RELEASE_COLOR),
+            ],
+            title=run.path.name,
+        )
+        meta = run.meta
+        keys = ("sample", "cut", "batch", "operator", "status", "status_reason", "start_time",
+                "end_time", "note", "flagged")
+        lines = [f"[b]{k}[/b]: {meta.get(k, '')}" for k in keys if meta.get(k, "") not in ("", None)]
+        wire = {k: v for k, v in meta.items() if k in ("frames", "corrupt", "missing", "gaps", "resets")}
+        if wire:
+            lines.append("[b]wire[/b]: " + json.dumps(wire))
+        lines.append(f"[b]samples[/b]: {len(data)}   [b]file[/b]: {run.path}")
+        self.query_one("#run-meta", Static).update("\n".join(lines))
+
+    def action_note(self) -> None:
+        if self._open is None:
+            self.notify("Open a run first (Enter on a row).")
+            return
+        path = self._open
+
+        def chosen(note: str | None) -> None:
+            if note is not None:
+                self._set_note(path, note, None)
+
+        self.app.push_screen(TextDialog("Note", f"Note for {path.name}:"), chosen)
+
+    def action_toggle_flag(self) -> None:
+        if self._open is None:
+            return
+        info = next((i for i in self._infos if i.path == self._open), None)
+        self._set_note(self._open, info.note if info else "", not (info and info.flagged))
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="note")
+    def _set_note(self, path: Path, note: str, flagged: bool | None) -> None:
+        from station.storage.reader import set_run_note
+
+        set_run_note(path, note, flagged)
+        self.app.call_from_thread(self.notify, f"Saved in {path.name}.")
+        self.app.call_from_thread(self.action_reload)
+        self.app.call_from_thread(self.open_run, path)
+
+
+def _mask(values, keep):
+    import numpy as np
+
+    return np.where(keep, np.asarray(values, float), np.nan)

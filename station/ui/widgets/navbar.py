@@ -1,0 +1,37 @@
+"""The one-line list of screens at the top, with the key that opens each."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.widgets import Static
+
+#: (mode name, key, label), in the order of the bench workflow
+SCREENS: tuple[tuple[str, str, str], ...] = (
+    ("rig", "1", "Rig"),
+    ("batch", "2", "Batch"),
+    ("live", "3", "Live"),
+    ("runs", "4", "Runs"),
+    ("springs", "5", "Springs"),
+    ("compare", "6", "Compare"),
+    ("report", "7", "Report"),
+)
+
+
+class NavBar(Static):
+    """Shows every screen with its number key, the current one highlighted."""
+
+    DEFAULT_CSS = """
+    NavBar { height: 1; width: 1fr; background: $panel; color: $text-muted; }
+    """
+
+    def __init__(self, current: str, **kwargs) -> None:
+        super().__init__(self._text(current), **kwargs)
+
+    @staticmethod
+    def _text(current: str) -> Text:
+        text = Text(no_wrap=True, overflow="ellipsis")
+        for mode, key, label in SCREENS:
+            style = "bold reverse" if mode == current else ""
+            text.append(f" {key} ", style="bold " + style)
+            text.append(f"{label} ", style=style)
+        return text

@@ -1,0 +1,36 @@
+"""Turn the bench's live trace and an estimate into plot series (press, release, estimate)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from station.ui.widgets.fdplot import Series
+
+PRESS_COLOR = "cyan"
+RELEASE_COLOR = "magenta"
+ESTIMATE_COLORS = ("orange", "green")
+
+
+def trace_series(trace, estimate=None) -> list[Series]:
+    """Measured press and release (as far as measured) and the estimate's two curves."""
+    series: list[Series] = []
+    if estimate is not None:
+        series += estimate_series(estimate)
+    if trace is not None and trace.samples:
+        d = np.asarray(trace.disp_mm)
+        f = np.asarray(trace.force_n)
+        direction = np.asarray(trace.direction)
+        press = np.where(direction >= 0, f, np.nan)
+        release = np.where(direction < 0, f, np.nan)
+        series.append(Series(d, press, "press", PRESS_COLOR))
+        if np.isfinite(release).any():
+            series.append(Series(d, release, "release", RELEASE_COLOR))
+    return series
+
+
+def estimate_series(estimate) -> list[Series]:
+    d = np.asarray(estimate.d_mm)
+    return [
+        Series(d, np.asarray(estimate.forward_n), "est. press", ESTIMATE_COLORS[0], "dot"),
+        Series(d, np.asarray(estimate.reverse_n), "est. release", ESTIMATE_COLORS[1], "dot"),
+    ]

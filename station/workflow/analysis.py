@@ -1,0 +1,87 @@
+"""The analysis steps of the bench workflow: compare a profile's cuts, write the report.
+
+Thin functions over :mod:`station.model` and :mod:`station.reports` that take the batch as the
+runner knows it (accepted and flagged cuts only: retaken recordings stay on disk but are not
+part of the batch).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from station.errors import AnalysisError
+from station.workflow.runner import BatchRunner
+
+
+def estimate_for(mechanism):
+    """The estimator's curve for a mechanism (sandbox mode, default parameters)."""
+    from station.model.estimator import estimate
+
+    return estimate(mechanism)
+
+
+@lru_cache(maxsize=32)
+def _estimate_cached(mech_json: str):
+    import json
+
+    from station.model.mechanism import Mechanism
+
+    return estimate_for(Mechanism.from_dict(json.loads(mech_json)))
+
+
+def cached_estimate(mechanism):
+    """``estimate_for`` memoised on the mechanism's description (estimates are pure)."""
+    import json
+
+    return _estimate_cached(json.dumps(mechanism.to_dict(), sort_keys=True, default=str))
+
+
+def profile_runs(runner: BatchRunner, label: str) -> list[tuple[int, Path, str]]:
+    """(cut, run file, note) of the profile's accepted and flagged cuts."""
+    out = []
+    for step in runner.steps:
+        rec = runner.record(step)
+        if step.label == label and rec.finished and rec.run:
+            out.append((step.cut, runner.batch_dir / rec.run, rec.note))
+    return out
+
+
+def compare_profile(runner: BatchRunner, label: str):
+    """The :class:`station.model.batch.ProfileSummary` of one profile's cuts vs its estimate."""
+    from station.model.batch import CutData, summarize_profile
+    from station.storage.reader import load_run
+
+    runs = profile_runs(runner, label)
+    if not runs:
+        raise AnalysisError(f"profile {label} has no accepted cuts yet; measure it first")
+    spec = runner.plan.profile(label)
+    mechanism = spec.build(runner.plan.base_dir)
+    cuts = []
+    for cut, path, _ in runs:
+        data = load_run(path).data
+        cuts.append(
+            CutData(
+                label=f"cut {cut}",
+                disp_mm=data["disp_mm"].to_numpy(),
+                force_n=data["force_n"].to_numpy(),
+                direction=data["direction"].to_numpy(),
+                contact=data["contact"].to_numpy() if "contact" in data else None,
+                cut=cut,
+            )
+        )
+    return summarize_profile(spec.title, cuts, estimate=cached_estimate(mechanism))
+
+
+def report_dir(runner_or_batch_dir) -> Path:
+    batch_dir = getattr(runner_or_batch_dir, "batch_dir", runner_or_batch_dir)
+    return Path(batch_dir) / "report"
+
+
+def generate_report(batch_dir: str | Path, out_dir: str | Path | None = None) -> Path:
+    """Write the batch's HTML report; returns the path of the report's main file."""
+    from station.reports import generate_batch_report
+
+    batch_dir = Path(batch_dir)
+    out = Path(out_dir) if out_dir is not None else report_dir(batch_dir)
+    return Path(generate_batch_report(batch_dir, out))

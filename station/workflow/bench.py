@@ -1,0 +1,461 @@
+"""The bench: one rig connection, its live readouts, tare, calibration and recording.
+
+:class:`Bench` is the resource the app owns (and the headless demo drives): it connects to a
+rig (a real one on USB, or the virtual rig on a pty), keeps a monitor thread reading the
+stream while nothing is recorded (for readouts, tare and calibration), and hands the stream to
+an :class:`~station.acquire.acquisition.Acquisition` while a run is recorded. Every method
+may block (serial I/O); the app calls them from thread workers. Snapshots (:meth:`readout`,
+:meth:`trace`) never block and are safe from any thread.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from station.errors import CalibrationError, DeviceError, StationError, TransportError
+
+#: samples kept for the readouts, tare and the idle live trace (about 8 s at 250 SPS)
+MONITOR_SAMPLES = 2000
+TARE_WINDOW_S = 0.4
+CAPTURE_WINDOW_S = 0.5
+
+
+@dataclass(frozen=True)
+class Readout:
+    """The latest readings, for the Rig screen (N, mm, counts)."""
+
+    connected: bool = False
+    force_n: float = float("nan")
+    disp_mm: float = float("nan")
+    tare_n: float = 0.0
+    raw_force: int = 0
+    raw_wiper: int = 0
+    raw_supply: int = 0
+    rate_sps: float = 0.0
+    frames: int = 0
+    corrupt: int = 0
+    missing: int = 0
+    resets: int = 0
+
+
+@dataclass(frozen=True)
+class Trace:
+    """What the live plot draws: displacement (mm), tared force (N), direction per sample."""
+
+    disp_mm: np.ndarray = field(default_factory=lambda: np.empty(0))
+    force_n: np.ndarray = field(default_factory=lambda: np.empty(0))
+    direction: np.ndarray = field(default_factory=lambda: np.empty(0, dtype="i1"))
+    cycles: int = 0
+    """Completed press/release cycles."""
+    state: int = 0
+    """Current direction: +1 press, -1 release, 0 rest."""
+
+    @property
+    def samples(self) -> int:
+        return len(self.disp_mm)
+
+    @property
+    def last_force_n(self) -> float:
+        return float(self.force_n[-1]) if len(self.force_n) else float("nan")
+
+    @property
+    def last_disp_mm(self) -> float:
+        return float(self.disp_mm[-1]) if len(self.disp_mm) else float("nan")
+
+    @property
+    def state_label(self) -> str:
+        return {1: "PRESS ▼", -1: "RELEASE ▲"}.get(self.state, "rest")
+
+
+@dataclass(frozen=True)
+class RecordResult:
+    """One recorded run: its file, final status ("ok", "aborted"...) and why."""
+
+    path: Path
+    status: str
+    reason: str = ""
+    samples: int = 0
+    cycles: int = 0
+
+
+class Bench:
+    """One rig connection. ``virtual`` (a :class:`station.workflow.virtual.VirtualBench`)
+    makes it the demo bench: it starts the virtual rig and mounts each cut on it."""
+
+    def __init__(
+        self,
+        runs_dir: str | Path,
+        *,
+        port: str | None = None,
+        virtual: Any = None,
+        config: Any = None,
+        operator: str = "",
+        rate_sps: int = 250,
+    ) -> None:
+        self.runs_dir = Path(runs_dir)
+        self.port = port
+        self.virtual = virtual
+        self.operator = operator
+        self.rate_sps = rate_sps
+        self._config = config
+        self._lock = threading.RLock()
+        self._client = None
+        self._identity = None
+        self._calibration = None
+        self._monitor: threading.Thread | None = None
+        self._monitor_stop = threading.Event()
+        self._ring: deque = deque(maxlen=MONITOR_SAMPLES)
+        self._ring_lock = threading.Lock()
+        self._acq = None
+        self._lost: str | None = None
+        self._rate_sps = 0.0
+        self._estimates: dict[str, Any] = {}
+        self.mounted_label: str | None = None
+        self.mounted_estimate = None
+        self._segmenter = None
+
+    # -- connection ---------------------------------------------------------------------------
+    @property
+    def port_label(self) -> str:
+        if self.virtual is not None:
+            return f"virtual rig {self.port or ''}".strip()
+        return self.port or "no port"
+
+    @property
+    def connected(self) -> bool:
+        return self._client is not None and self._lost is None
+
+    def ports(self) -> list[tuple[str, str]]:
+        """(device, description) of the serial ports on this machine."""
+        from station.acquire.discovery import list_ports
+
+        ports = [(p.device, p.description) for p in list_ports()]
+        if self.virtual is not None and self.port:
+            ports.insert(0, (self.port, "virtual rig (demo)"))
+        return ports
+
+    def connect(self, port: str | None = None) -> str:
+        """Open the rig (discovering it when ``port`` is None); returns its identity line."""
+        from station.acquire.client import RigClient
+        from station.acquire.transport import open_transport
+
+        self.disconnect()
+        if self.virtual is not None and (port is None or port == self.port):
+            port = self.virtual.start()
+        elif port is None:
+            from station.acquire.discovery import discover_rig
+
+            port = discover_rig()
+        transport = open_transport(port)
+        try:
+            client = RigClient(transport)
+            identity = client.identify()
+            client.configure(rate_sps=self.rate_sps)
+        except BaseException:
+            transport.close()
+            raise
+        with self._lock:
+            self.port = port
+            self._client = client
+            self._identity = identity
+            self._lost = None
+            self._calibration = self._load_calibration()
+        self._start_monitor()
+        return self.identity_line()
+
+    def disconnect(self) -> None:
+        self._stop_monitor()
+        with self._lock:
+            client, self._client = self._client, None
+        if client is not None:
+            try:
+                client.stop()
+            except StationError:
+                pass
+            finally:
+                client.close()
+
+    def close(self) -> None:
+        """Release everything: the rig connection, then the virtual rig."""
+        try:
+            self.disconnect()
+        finally:
+            if self.virtual is not None:
+                self.virtual.stop()
+
+    def identity_line(self) -> str:
+        ident = self._identity
+        if ident is None:
+            return "not connected"
+        name = getattr(ident, "firmware", None) or getattr(ident, "name", "rig")
+        version = getattr(ident, "version", "")
+        board = getattr(ident, "board", "")
+        return " ".join(str(x) for x in (name, version, board) if x)
+
+    def identity_text(self) -> str:
+        ident = self._identity
+        if ident is None:
+            return "[b]Device[/b]: not connected"
+        fields_ = getattr(ident, "__dataclass_fields__", None)
+        items = (
+            {k: getattr(ident, k) for k in fields_} if fields_ else {"identity": str(ident)}
+        )
+        lines = [f"[b]Device[/b] on {self.port_label}"]
+        lines += [f"  {k}: {v}" for k, v in items.items() if v not in (None, "", {})]
+        return "\n".join(lines)
+
+    def calibration_text(self) -> str:
+        cal = self._calibration
+        if cal is None:
+            return ""
+        f, d = cal.force, cal.displacement
+        return (
+            f"Force: {getattr(f, 'sensor', '')} {getattr(f, 'method', '')} "
+            f"({getattr(f, 'slope_n_per_v', 0):.3f} N/V)\n"
+            f"Displacement: {getattr(d, 'sensor', '')} {getattr(d, 'method', '')}"
+        )
+
+    # -- monitor ------------------------------------------------------------------------------
+    def _start_monitor(self) -> None:
+        from station.acquire.segment import Segmenter
+
+        self._segmenter = Segmenter()
+        with self._ring_lock:
+            self._ring.clear()
+        self._monitor_stop.clear()
+        client = self._client
+        client.start()
+        self._monitor = threading.Thread(
+            target=self._monitor_loop, args=(client,), name="bench-monitor", daemon=True
+        )
+        self._monitor.start()
+
+    def _stop_monitor(self) -> None:
+        thread, self._monitor = self._monitor, None
+        if thread is None:
+            return
+        self._monitor_stop.set()
+        thread.join(timeout=3.0)
+        client = self._client
+        if client is not None and self._lost is None:
+            try:
+                client.stop()
+            except StationError:
+                pass
+
+    def _monitor_loop(self, client) -> None:
+        t_rate, n_rate = time.monotonic(), 0
+        while not self._monitor_stop.is_set():
+            try:
+                block = client.read(0.1)
+            except StationError as exc:
+                self._lost = exc.message
+                return
+            samples = block.samples
+            if len(samples):
+                self._ingest(samples)
+                n_rate += len(samples)
+            now = time.monotonic()
+            if now - t_rate >= 1.0:
+                self._rate_sps = n_rate / (now - t_rate)
+                t_rate, n_rate = now, 0
+
+    def _ingest(self, samples: np.ndarray) -> None:
+        cal = self._calibration
+        force = np.asarray(cal.force_n(samples["a0"]), float)
+        disp = np.asarray(cal.disp_mm(samples["a1"], samples["a2"]), float)
+        t = samples["ticks_ms"].astype(float) / 1000.0
+        direction, _ = self._segmenter.label(t, disp)
+        with self._ring_lock:
+            for row in zip(
+                force, disp, direction, samples["a0"], samples["a1"], samples["a2"], t
+            ):
+                self._ring.append(row)
+
+    def _window(self, seconds: float, *, wait: bool = True) -> np.ndarray:
+        """The last ``seconds`` of monitored samples as an (n, 7) array (waits for them)."""
+        if not self.connected or self._monitor is None:
+            raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
+        deadline = time.monotonic() + seconds + 2.0
+        n_wanted = max(10, int(seconds * self.rate_sps * 0.9))
+        start = len(self._ring)
+        while wait and time.monotonic() < deadline:
+            with self._ring_lock:
+                have = len(self._ring)
+            if have - start >= n_wanted or have >= MONITOR_SAMPLES:
+                break
+            if self._lost:
+                raise TransportError(f"the rig stopped answering: {self._lost}")
+            time.sleep(0.05)
+        with self._ring_lock:
+            rows = list(self._ring)[-n_wanted:]
+        if len(rows) < 10:
+            raise DeviceError("no samples are arriving from the rig; check the cable, then reconnect")
+        return np.array(rows, dtype=float)
+
+    # -- snapshots ----------------------------------------------------------------------------
+    def readout(self) -> Readout:
+        if self._client is None:
+            return Readout()
+        with self._ring_lock:
+            last = self._ring[-1] if self._ring else None
+        stats = self._wire_stats()
+        if last is None:
+            return Readout(connected=self.connected, tare_n=self._calibration.tare_n, **stats)
+        return Readout(
+            connected=self.connected,
+            force_n=float(last[0]),
+            disp_mm=float(last[1]),
+            tare_n=self._calibration.tare_n,
+            raw_force=int(last[3]),
+            raw_wiper=int(last[4]),
+            raw_supply=int(last[5]),
+            rate_sps=self._rate_sps,
+            **stats,
+        )
+
+    def _wire_stats(self) -> dict[str, int]:
+        client = self._client
+        stats = getattr(client, "stats", None)
+        if stats is None:
+            return {}
+        stats = stats() if callable(stats) else stats
+        get = (lambda k: int(stats.get(k, 0))) if isinstance(stats, dict) else (
+            lambda k: int(getattr(stats, k, 0) or 0)
+        )
+        return {"frames": get("frames"), "corrupt": get("corrupt"), "missing": get("missing"),
+                "resets": get("resets")}
+
+    def trace(self) -> Trace:
+        """The live curve: the run being recorded, else the monitored last seconds."""
+        acq = self._acq
+        if acq is not None:
+            return self._acq_trace(acq)
+        with self._ring_lock:
+            rows = list(self._ring)
+        if not rows:
+            return Trace()
+        arr = np.array(rows, dtype=float)
+        seg = self._segmenter
+        return Trace(
+            disp_mm=arr[:, 1], force_n=arr[:, 0], direction=arr[:, 2].astype("i1"),
+            cycles=getattr(seg, "cycles", 0), state=int(arr[-1, 2]),
+        )
+
+    # -- tare and calibration -----------------------------------------------------------------
+    def tare(self) -> float:
+        """Zero the force from a quiet window; CalibrationError if the signal is not quiet."""
+        from station.acquire.calibration import tare
+
+        window = self._window(TARE_WINDOW_S)
+        untared = window[:, 0] + self._calibration.tare_n
+        result = tare(untared)
+        self._calibration = self._calibration.with_tare(result.offset_n)
+        return result.offset_n
+
+    def capture(self, kind: str) -> np.ndarray:
+        """A quiet window of raw readings for a calibration point (force: A0; disp: A1, A2)."""
+        window = self._window(CAPTURE_WINDOW_S)
+        if kind == "force":
+            return window[:, 3]
+        return window[:, 4:6]
+
+    def calibrate(self, kind: str, points: list[tuple[np.ndarray, float | None]]) -> str:
+        """Compute and store a two-point calibration; returns a one-line summary."""
+        from station.acquire import calibration as cal
+        from station.acquire.config import StationConfig
+
+        config = self._config or StationConfig.load()
+        if kind == "force":
+            (zero, _), (loaded, mass_g) = points
+            new = cal.two_point_force(zero, loaded, mass_g / 1000.0)
+            config = config.with_force(new)
+            summary = f"Force: {new.slope_n_per_v:.3f} N/V with {mass_g:g} g"
+            self._calibration = replace(self._calibration, force=new)
+        else:
+            (a, mm_a), (b, mm_b) = points
+            new = cal.two_point_displacement(
+                cal.pot_ratio(a[:, 0], a[:, 1]), mm_a, cal.pot_ratio(b[:, 0], b[:, 1]), mm_b
+            )
+            config = config.with_displacement(new)
+            summary = f"Displacement: {new.slope_mm:.2f} mm per unit ratio ({mm_a:g}/{mm_b:g} mm)"
+            self._calibration = replace(self._calibration, displacement=new)
+        path = config.save()
+        self._config = config
+        return f"{summary}; saved in {path}"
+
+    def _load_calibration(self):
+        from station.acquire.config import StationConfig
+
+        if self._config is None:
+            self._config = StationConfig.load()
+        base = self._config.calibration()
+        if self.virtual is not None:
+            base = self.virtual.calibration(base)
+        return base
+
+    # -- mounting -----------------------------------------------------------------------------
+    def estimate(self, plan, spec):
+        """The estimate of a profile as designed (cached; estimates are pure)."""
+        from station.workflow.analysis import cached_estimate
+
+        if spec.label not in self._estimates:
+            self._estimates[spec.label] = cached_estimate(spec.build(plan.base_dir))
+        self.mounted_estimate = self._estimates[spec.label]
+        return self.mounted_estimate
+
+    def mount(self, plan, spec, cut: int) -> None:
+        """The sample is on the rig. On the virtual rig this swaps in that cut's physics."""
+        if self.virtual is not None:
+            self.virtual.mount_mechanism(spec.build(plan.base_dir), spec.label, cut, plan.cycles)
+        self.mounted_label = f"{spec.label} ({spec.name}) cut {cut}"
+        self.mounted_estimate = self._estimates.get(spec.label)
+
+    def mount_spring(self, variant, sample: int) -> None:
+        if self.virtual is not None:
+            self.virtual.mount_spring(variant, sample)
+        self.mounted_label = f"{variant.label}, sample {sample}"
+        self.mounted_estimate = None
+
+    # -- recording ----------------------------------------------------------------------------
+    def record(self, runner, step, stop: threading.Event) -> RecordResult:
+        """Record the runner's current cut: ``plan.cycles`` cycles, into the batch folder."""
+        plan = runner.plan
+        spec = plan.profiles[step.index]
+        return self.record_run(
+            batch=plan.name,
+            sample=runner.sample_id(step),
+            cut=step.cut,
+            cycles=plan.cycles,
+            stop=stop,
+            mechanism=spec.build(plan.base_dir),
+            operator=plan.operator or self.operator,
+        )
+
+    def record_run(
+        self,
+        *,
+        batch: str,
+        sample: str,
+        cut: int,
+        stop: threading.Event,
+        cycles: int = 3,
+        mechanism: Any = None,
+        rig: str = "mechanism",
+        spring: dict | None = None,
+        operator: str = "",
+        timeout_s: float | None = None,
+    ) -> RecordResult:
+        """Record until ``cycles`` press/release cycles are complete, ``stop`` is set, or the
+        rig goes away. The run file keeps whatever arrived, with its status and reason."""
+        raise NotImplementedError("recording lands with station.acquire.acquisition")
+
+    def _acq_trace(self, acq) -> Trace:
+        raise NotImplementedError
