@@ -1,0 +1,50 @@
+"""``station runs [DIR]``: list the runs under a folder as a table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from station.errors import UsageError
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("dir", nargs="?", help="folder to search (recursive; default: the configured runs folder)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object per run")
+
+
+def run(args: argparse.Namespace) -> int:
+    from station.acquire.config import StationConfig
+    from station.storage.listing import list_runs
+
+    folder = Path(args.dir or StationConfig.load().runs_dir)
+    if not folder.exists():
+        raise UsageError(f"no such folder: {folder}")
+    infos = list_runs(folder)
+    if args.json:
+        for info in infos:
+            print(json.dumps({**info.__dict__, "path": str(info.path)}))
+        return 0
+    if not infos:
+        print(f"no runs under {folder}")
+        return 0
+    header = ("batch", "sample", "cut", "status", "samples", "start (UTC)", "file")
+    table = [header] + [
+        (i.batch, i.sample + (" [flag]" if i.flagged else ""), str(i.cut), i.status,
+         str(i.n_samples), i.start_time[:19].replace("T", " "), _rel(i.path, folder))
+        for i in infos
+    ]
+    widths = [max(len(row[k]) for row in table) for k in range(len(header))]
+    for n, row in enumerate(table):
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
+        if n == 0:
+            print("  ".join("-" * w for w in widths))
+    return 0
+
+
+def _rel(path: Path, folder: Path) -> str:
+    try:
+        return str(path.relative_to(folder))
+    except ValueError:
+        return str(path)

@@ -1,0 +1,101 @@
+"""``station show RUN``: a run's metadata and its FD curve (plotext, in the terminal)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+
+from station.errors import UsageError
+
+_HEADLINE = ("sample", "cut", "batch", "operator", "rig", "source", "status", "status_reason",
+             "start_time", "end_time", "n_samples", "cycles", "station_version", "note")
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run", help="run file (.h5)")
+    parser.add_argument("--no-plot", action="store_true", help="metadata only")
+    parser.add_argument("--json", action="store_true", help="metadata as one JSON object")
+    parser.add_argument("--width", type=int, default=None, help="plot width in characters")
+    parser.add_argument("--height", type=int, default=20, help="plot height in lines")
+
+
+def run(args: argparse.Namespace) -> int:
+    from station.storage.reader import load_run
+
+    run_ = load_run(args.run)
+    meta = run_.meta
+    if args.json:
+        print(json.dumps({k: v for k, v in meta.items()}, default=str))
+        return 0
+    for key in _HEADLINE:
+        value = meta.get(key)
+        if value not in (None, ""):
+            print(f"{key:16} {value}")
+    if meta.get("flagged"):
+        print(f"{'flagged':16} yes")
+    wire = meta.get("wire", {})
+    print(f"{'wire':16} " + ", ".join(f"{k} {v}" for k, v in wire.items()))
+    if meta.get("firmware"):
+        fw = meta["firmware"]
+        print(f"{'firmware':16} " + ", ".join(f"{k}={v}" for k, v in fw.items()) if isinstance(fw, dict) else fw)
+    cal = meta.get("calibration") or {}
+    if cal:
+        f, d = cal.get("force", {}), cal.get("displacement", {})
+        print(f"{'force cal':16} {f.get('sensor')}: {f.get('slope_n_per_v')} N/V + {f.get('intercept_n')} N "
+              f"({f.get('method')}, {f.get('date')}), tare {cal.get('tare_n', 0):.4g} N")
+        print(f"{'displacement cal':16} {d.get('sensor')}: {d.get('slope_mm')} mm x ratio + {d.get('offset_mm')} mm "
+              f"({d.get('method')}, {d.get('date')})")
+    if run_.spring:
+        print(f"{'spring':16} " + ", ".join(f"{k}={v}" for k, v in run_.spring.items()))
+    if run_.mechanism is not None:
+        print(f"{'mechanism':16} {getattr(run_.mechanism, 'label', lambda: '')() if callable(getattr(run_.mechanism, 'label', None)) else run_.mechanism.__class__.__name__}")
+    if len(run_.events):
+        for ev in run_.events.itertuples():
+            print(f"{'event':16} {ev.kind}: {ev.detail}")
+    if args.no_plot:
+        return 0
+    data = run_.data
+    if not len(data):
+        print("(no samples)")
+        return 0
+    if args.height < 5:
+        raise UsageError("--height must be at least 5")
+    width = args.width or shutil.get_terminal_size((100, 24)).columns
+    text = render_plot(data, width=width, height=args.height,
+                       title=f"{meta.get('sample')} cut {meta.get('cut')} ({meta.get('status')})")
+    if not sys.stdout.isatty():
+        import plotext
+
+        text = plotext.uncolorize(text)
+    print(text)
+    return 0
+
+
+def render_plot(data, *, width: int, height: int, title: str = "") -> str:
+    """The FD curve as terminal text: press red, release blue, rest grey (plotext 6 API)."""
+    import numpy as np
+    import plotext as plt
+
+    fig = plt.figure
+    fig.clear()
+    fig.theme("simple")
+    fig.plot_size(max(width, 30), max(height, 6))
+    fig.label("displacement (mm)", axis="x")
+    fig.label("force (N)", axis="y")
+    if title:
+        fig.title(title)
+    for direction, label, color in ((1, "press", "red"), (-1, "release", "blue"), (0, "rest", "gray")):
+        part = data[data["direction"] == direction]
+        x, y = part["disp_mm"].to_numpy(float), part["force_n"].to_numpy(float)
+        ok = np.isfinite(x) & np.isfinite(y)
+        x, y = x[ok], y[ok]
+        if len(x) < 1:
+            continue
+        step = max(1, len(x) // 3000)
+        marker = plt.marker("braille", pixel=plt.pixel(foreground=color))
+        sig = fig.signal(x[::step].tolist(), y[::step].tolist(), marker=marker)
+        sig.label(label)
+        fig.draw(sig)
+    return fig.build().string()
