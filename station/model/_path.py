@@ -1,0 +1,273 @@
+"""Piecewise cubic paths in the (u, s) frame: the sandbox's corner rounding, point-in-region
+tests and nearest points, vectorised over query points.
+
+A :class:`CubicPath` is a chain of segments; a segment with zero handles is a straight line
+(as in Paper.js). The solid region of a profile is everything at or below the path in u
+(toward the slider interior) between its first and last s. Where the path is a function u(s)
+(s non-decreasing along every segment's control polygon), the region test is an
+interpolation; otherwise a signed crossing count on a flattened polygon is used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: The sandbox's fillet: points at +-R of arc length from the vertex, handles of length H.
+ROUND_R_MM = 1.5 / 5
+ROUND_HANDLE_MM = 0.7 / 5
+#: Points this close to the boundary count as inside (Paper.js "onPath"), mm.
+ON_PATH_MM = 1e-11
+#: The region extends this far toward -u from both ends (sandbox: 100 mm).
+EXTENSION_MM = 100.0
+
+
+@dataclass(frozen=True, eq=False)
+class CubicPath:
+    """Segments k = 0..E-1 from ``p0[k]`` to ``p1[k]`` with control points ``c1``, ``c2``."""
+
+    p0: np.ndarray
+    c1: np.ndarray
+    c2: np.ndarray
+    p1: np.ndarray
+    straight: np.ndarray
+    #: True when s never decreases along any segment (the region is {u <= u(s)}).
+    monotone: bool
+    #: s of the segment start points and of the last end point, (E+1,).
+    node_s: np.ndarray
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.p0)
+
+    @staticmethod
+    def from_nodes(point: np.ndarray, handle_in: np.ndarray, handle_out: np.ndarray) -> "CubicPath":
+        """Build from Paper.js-style segments: points with handles relative to them."""
+        p0 = point[:-1]
+        p1 = point[1:]
+        c1 = p0 + handle_out[:-1]
+        c2 = p1 + handle_in[1:]
+        straight = ~(np.any(handle_out[:-1] != 0, axis=1) | np.any(handle_in[1:] != 0, axis=1))
+        s_ctrl = np.stack([p0[:, 1], c1[:, 1], c2[:, 1], p1[:, 1]], axis=1)
+        monotone = bool(np.all(np.diff(s_ctrl, axis=1) >= 0) and np.all(p1[:, 1] > p0[:, 1]))
+        node_s = np.append(p0[:, 1], p1[-1, 1])
+        return CubicPath(p0, c1, c2, p1, straight, monotone, node_s)
+
+    @staticmethod
+    def polyline(points: np.ndarray) -> "CubicPath":
+        z = np.zeros_like(points)
+        return CubicPath.from_nodes(points, z, z)
+
+    # --- evaluation -------------------------------------------------------------------
+    def point(self, k: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Points at parameter t of segments k (lines are parametrised linearly, like Paper.js)."""
+        t = t[..., None]
+        mt = 1.0 - t
+        a, d = self.p0[k], self.p1[k]
+        cubic = mt**3 * a + 3 * mt**2 * t * self.c1[k] + 3 * mt * t**2 * self.c2[k] + t**3 * d
+        return np.where(self.straight[k][..., None], a + t * (d - a), cubic)
+
+    def derivative(self, k: np.ndarray, t: np.ndarray) -> np.ndarray:
+        t = t[..., None]
+        mt = 1.0 - t
+        a, b, c, d = self.p0[k], self.c1[k], self.c2[k], self.p1[k]
+        cubic = 3 * mt**2 * (b - a) + 6 * mt * t * (c - b) + 3 * t**2 * (d - c)
+        return np.where(self.straight[k][..., None], d - a, cubic)
+
+    def unit_tangent(self, k: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Unit tangent along the path direction; falls back to the chord where degenerate."""
+        d = self.derivative(k, t)
+        n = np.hypot(d[..., 0], d[..., 1])
+        chord = self.p1[k] - self.p0[k]
+        bad = n < 1e-12
+        if np.any(bad):
+            d = np.where(bad[..., None], chord, d)
+            n = np.hypot(d[..., 0], d[..., 1])
+        return d / np.where(n > 0, n, 1.0)[..., None]
+
+    def segment_lengths(self) -> np.ndarray:
+        t = np.linspace(0.0, 1.0, 33)
+        k = np.repeat(np.arange(self.n_segments), len(t))
+        pts = self.point(k, np.tile(t, self.n_segments)).reshape(self.n_segments, len(t), 2)
+        return np.hypot(*np.diff(pts, axis=1).transpose(2, 0, 1)).sum(axis=1)
+
+    def flatten(self, per_curve: int = 24) -> np.ndarray:
+        """Points along the path (lines kept exact, cubics sampled), (M, 2)."""
+        out = [self.p0[:1]]
+        t = np.linspace(0.0, 1.0, per_curve + 1)[1:]
+        for k in range(self.n_segments):  # once per profile, not in the estimator's loop
+            if self.straight[k]:
+                out.append(self.p1[k : k + 1])
+            else:
+                out.append(self.point(np.full(len(t), k), t))
+        return np.concatenate(out)
+
+    # --- region test --------------------------------------------------------------------
+    def u_at(self, s: np.ndarray) -> np.ndarray:
+        """u of the path at ``s`` (monotone paths only); NaN outside [s_first, s_last]."""
+        s = np.asarray(s, dtype=float)
+        k = np.clip(np.searchsorted(self.node_s, s, side="right") - 1, 0, self.n_segments - 1)
+        p0, p1 = self.p0[k], self.p1[k]
+        ds = p1[..., 1] - p0[..., 1]
+        t = np.clip((s - p0[..., 1]) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
+        u = p0[..., 0] + t * (p1[..., 0] - p0[..., 0])
+        curved = ~self.straight[k]
+        if np.any(curved):
+            kc, sc, tc = k[curved], s[curved], t[curved]
+            tc = _solve_monotone_s(self, kc, sc, tc)
+            u[curved] = self.point(kc, tc)[..., 0]
+        outside = (s < self.node_s[0]) | (s > self.node_s[-1])
+        return np.where(outside, np.nan, u)
+
+    def contains(self, u: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Whether (u, s) lies in the solid region (boundary included)."""
+        if self.monotone:
+            up = self.u_at(s)
+            with np.errstate(invalid="ignore"):
+                return u <= up + ON_PATH_MM
+        return _winding_contains(self._region_polygon(), u, s)
+
+    def _region_polygon(self) -> np.ndarray:
+        poly = getattr(self, "_poly_cache", None)
+        if poly is None:
+            line = self.flatten()
+            first, last = line[0], line[-1]
+            poly = np.concatenate(
+                [[first - (EXTENSION_MM, 0.0)], line, [last - (EXTENSION_MM, 0.0)], [first - (EXTENSION_MM, 0.0)]]
+            )
+            object.__setattr__(self, "_poly_cache", poly)
+        return poly
+
+    # --- nearest points -------------------------------------------------------------------
+    def nearest_on(self, k: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Nearest point of segment ``k`` to points ``q`` (pairs, broadcast): (t, distance)."""
+        a, b = self.p0[k], self.p1[k]
+        ab = b - a
+        den = np.einsum("...i,...i->...", ab, ab)
+        tl = np.einsum("...i,...i->...", q - a, ab) / np.where(den > 0, den, 1.0)
+        tl = np.where(tl < 1e-12, 0.0, np.where(tl > 1 - 1e-12, 1.0, tl))
+        t = tl
+        curved = ~self.straight[k]
+        if np.any(curved):
+            t = t.copy()
+            t[curved] = _nearest_t_cubic(self, k[curved], q[curved])
+        p = self.point(k, t)
+        return t, np.hypot(p[..., 0] - q[..., 0], p[..., 1] - q[..., 1])
+
+
+def _solve_monotone_s(path: CubicPath, k: np.ndarray, s: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """t in [0, 1] with s(t) = s on monotone cubic segments ``k`` (safeguarded Newton)."""
+    a, b, c, d = path.p0[k, 1], path.c1[k, 1], path.c2[k, 1], path.p1[k, 1]
+    # s(t) = A t^3 + B t^2 + C t + D
+    A = -a + 3 * b - 3 * c + d
+    B = 3 * a - 6 * b + 3 * c
+    C = -3 * a + 3 * b
+    lo = np.zeros_like(t)
+    hi = np.ones_like(t)
+    for _ in range(40):
+        f = ((A * t + B) * t + C) * t + a - s
+        lo = np.where(f < 0, t, lo)
+        hi = np.where(f > 0, t, hi)
+        fp = (3 * A * t + 2 * B) * t + C
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tn = t - f / fp
+        bad = ~((tn > lo) & (tn < hi))
+        tn = np.where(bad, 0.5 * (lo + hi), tn)
+        done = np.abs(tn - t) < 1e-15
+        t = tn
+        if done.all():
+            break
+    return t
+
+
+def _nearest_t_cubic(path: CubicPath, k: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Parameter of the nearest point on cubic segments ``k`` to points ``q``."""
+    ts = np.linspace(0.0, 1.0, 33)
+    pts = path.point(np.repeat(k[:, None], len(ts), axis=1), np.broadcast_to(ts, (len(k), len(ts))))
+    d2 = ((pts - q[:, None, :]) ** 2).sum(axis=-1)
+    t = ts[np.argmin(d2, axis=1)]
+    for _ in range(8):
+        p = path.point(k, t)
+        d1 = path.derivative(k, t)
+        tt = t[:, None]
+        mt = 1 - tt
+        a, b, c, d = path.p0[k], path.c1[k], path.c2[k], path.p1[k]
+        d2v = 6 * mt * (c - 2 * b + a) + 6 * tt * (d - 2 * c + b)
+        diff = p - q
+        g = (diff * d1).sum(axis=1)
+        h = (d1 * d1).sum(axis=1) + (diff * d2v).sum(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(h > 0, g / h, 0.0)
+        t = np.clip(t - step, 0.0, 1.0)
+    # The ends compete too (the nearest point may be an end point of the segment).
+    cand = np.stack([t, np.zeros_like(t), np.ones_like(t)], axis=1)
+    kk = np.repeat(k[:, None], 3, axis=1)
+    pc = path.point(kk, cand)
+    dc = ((pc - q[:, None, :]) ** 2).sum(axis=-1)
+    return cand[np.arange(len(k)), np.argmin(dc, axis=1)]
+
+
+def _winding_contains(poly: np.ndarray, u: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Non-zero winding test of points against a closed polygon (last point == first)."""
+    shape = np.shape(u)
+    uq = np.ravel(u)[:, None]
+    sq = np.ravel(s)[:, None]
+    a = poly[:-1]
+    b = poly[1:]
+    out = np.zeros(uq.shape[0], dtype=bool)
+    chunk = max(1, 200_000 // max(1, len(a)))
+    for i in range(0, len(uq), chunk):  # chunks bound the memory of the pairs matrix
+        U, S = uq[i : i + chunk], sq[i : i + chunk]
+        cross = (b[:, 0] - a[:, 0]) * (S - a[:, 1]) - (U - a[:, 0]) * (b[:, 1] - a[:, 1])
+        up = (a[:, 1] <= S) & (b[:, 1] > S) & (cross > 0)
+        down = (a[:, 1] > S) & (b[:, 1] <= S) & (cross < 0)
+        out[i : i + chunk] = (up.sum(axis=1) - down.sum(axis=1)) != 0
+    return out.reshape(shape)
+
+
+def round_corners(points: np.ndarray, r_mm: float = ROUND_R_MM, h_mm: float = ROUND_HANDLE_MM) -> CubicPath:
+    """The sandbox's corner rounding of a polyline, reproduced including its quirks.
+
+    An interior vertex at arc-length offset os is replaced by the points at os - r and os + r
+    (offsets on the original polyline), the first with handleOut = h x the unit tangent there,
+    the second with handleIn = -h x the unit tangent there, when os - r > 0 and os + r is
+    before the next vertex; otherwise the vertex is kept. When os - r falls before the
+    previous vertex, the sandbox's index shift makes the first point a copy of the previous
+    vertex (carrying the handle); that is reproduced.
+    """
+    pts = np.asarray(points, dtype=float)
+    n = len(pts)
+    seg = np.diff(pts, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    os_ = np.concatenate([[0.0], np.cumsum(seg_len)])
+    unit = seg / np.where(seg_len > 0, seg_len, 1.0)[:, None]
+    i = np.arange(1, n - 1)
+    os1 = os_[i] - r_mm
+    os2 = os_[i] + r_mm
+    fillet = (os1 > 0) & (os2 < os_[i + 1])
+    # Segment holding os1 / os2: the first whose end offset exceeds it (Paper's getLocationAt).
+    c1 = np.clip(np.searchsorted(os_[1:], os1, side="right"), 0, n - 2)
+    c2 = np.clip(np.searchsorted(os_[1:], os2, side="right"), 0, n - 2)
+    pa = pts[c1] + (os1 - os_[c1])[:, None] * unit[c1]
+    pa = np.where((c1 == i - 1)[:, None], pa, pts[np.maximum(i - 1, 0)])
+    pb = pts[c2] + (os2 - os_[c2])[:, None] * unit[c2]
+    ha_out = h_mm * unit[c1]
+    hb_in = -h_mm * unit[c2]
+
+    # Interleave: every interior vertex gives one node (kept) or two (fillet).
+    count = np.where(fillet, 2, 1)
+    m = 2 + int(count.sum())
+    point = np.zeros((m, 2))
+    hin = np.zeros((m, 2))
+    hout = np.zeros((m, 2))
+    start = 1 + np.concatenate([[0], np.cumsum(count)[:-1]])
+    point[0], point[-1] = pts[0], pts[-1]
+    kept = ~fillet
+    point[start[kept]] = pts[i[kept]]
+    fa = start[fillet]
+    point[fa] = pa[fillet]
+    hout[fa] = ha_out[fillet]
+    point[fa + 1] = pb[fillet]
+    hin[fa + 1] = hb_in[fillet]
+    return CubicPath.from_nodes(point, hin, hout)
