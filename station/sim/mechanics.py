@@ -83,7 +83,7 @@ class SpringLaw:
     rated_mm: float
     toe_mm: float = 0.1
     stiffening_per_mm: float = 0.3
-    hysteresis: float = 0.004
+    hysteresis: float = 0.003
 
     def elastic_n(self, x_mm: np.ndarray) -> np.ndarray:
         delta = np.asarray(x_mm, dtype=float) - self.onset_mm

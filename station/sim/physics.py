@@ -38,9 +38,13 @@ RIGS = ("mechanism", "side-spring", "base-spring")
 SIDE_RATED_MM = 4.0
 """Side springs: the paper's maximum deflection; the side rig's default stroke goes 0.5 mm past."""
 BASE_RATED_MM = 10.0
-"""Base springs: the FEA's compression (Table 2 is the reaction at 10 mm / 10)."""
+"""Base springs: the FEA's compression (Table 2 is the reaction at 10 mm / 10); the base rig's
+default stroke stops there (a longer ``stroke_mm`` shows the bottom-out)."""
 MAX_SPRING_FORCE_N = 9.0
 """Spring rigs shorten their stroke so the peak stays inside the sensor's ±10 N range."""
+
+RIG_SPEED_MM_S = {"mechanism": 5.0, "side-spring": 2.0, "base-spring": 4.0}
+"""Default probe speeds: about 6 s per cycle on every rig, slower over the short spring strokes."""
 
 _STREAMS = {"cut": 1, "sensor": 2, "noise": 3, "tremor": 4, "cycle": 5}
 
@@ -54,7 +58,8 @@ class BenchConfig:
     seed: int = 0
     cut: int = 1
     """The N-th laser cut of this profile or spring (1-based)."""
-    speed_mm_s: float = 5.0
+    speed_mm_s: float | None = None
+    """Probe speed while moving; None: the rig's default (RIG_SPEED_MM_S)."""
     dwell_s: float = 0.3
     """Hold at the bottom and at the top of each stroke."""
     rest_s: float = 0.7
@@ -66,7 +71,7 @@ class BenchConfig:
     t0_s: float = 0.0
     """Rig time at which the lead-in starts (mount time)."""
     stroke_mm: float | None = None
-    """Deepest displacement; default: the mechanism's travel, 4.5 mm (side), 10.5 mm (base)."""
+    """Deepest displacement; default: the mechanism's travel, 4.5 mm (side), 10 mm (base)."""
     jitter_mm: float = 0.005
     """RMS of the hand tremor while the hand drives the probe."""
     speed_spread: float = 0.03
@@ -82,7 +87,7 @@ class BenchConfig:
     contact_hysteresis_mm: float = 0.1
     force_noise_n: float = 0.005
     force_drift_n: float = 0.01
-    pot_nonlinearity: float = 0.0015
+    pot_nonlinearity: float = 0.001
     supply_v: float = 5.0
     table_step_mm: float = 0.05
     """Displacement step of the model's exact estimate behind a mechanism's force tables."""
@@ -106,6 +111,8 @@ class BenchConfig:
             raise SimulationError(f"cycles must be a non-negative integer or None, got {self.cycles!r}")
         for name in ("speed_mm_s", "table_step_mm", "supply_v"):
             value = getattr(self, name)
+            if value is None and name == "speed_mm_s":
+                continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise SimulationError(f"{name} must be a positive number, got {value!r}")
         for name in ("dwell_s", "rest_s", "lead_in_s", "jitter_mm", "speed_spread", "contact_hysteresis_mm",
@@ -129,7 +136,7 @@ def make_source(
     mechanism: Any = None,
     seed: int = 0,
     cut: int = 1,
-    speed_mm_s: float = 5.0,
+    speed_mm_s: float | None = None,
     dwell_s: float = 0.3,
     cycles: int | None = None,
     **options: Any,
@@ -294,7 +301,7 @@ def _spring_source(config: BenchConfig, mechanism: Any) -> "BenchSource":
         fea = springs.base_fea_slope(width, thickness)
         variant = {"width_mm": width, "thickness_mm": thickness}
         key = _specimen_key(f"base-spring:W={width:.4f},T={thickness:.4f}")
-        rated, default_stroke = BASE_RATED_MM, BASE_RATED_MM + 0.5
+        rated, default_stroke = BASE_RATED_MM, BASE_RATED_MM
         cut = _draw_cut(config, key)
         factor = cut.base_factor
     k = fea * factor
@@ -326,7 +333,8 @@ def _spring_source(config: BenchConfig, mechanism: Any) -> "BenchSource":
 def _plan(config: BenchConfig, *, rest_mm: float, bottom_mm: float) -> StrokePlan:
     try:
         return StrokePlan(
-            rest_mm=rest_mm, top_mm=0.0, bottom_mm=bottom_mm, speed_mm_s=config.speed_mm_s,
+            rest_mm=rest_mm, top_mm=0.0, bottom_mm=bottom_mm,
+            speed_mm_s=config.speed_mm_s or RIG_SPEED_MM_S[config.rig],
             dwell_s=config.dwell_s, rest_s=config.rest_s, lead_in_s=config.lead_in_s,
             speed_spread=config.speed_spread,
         )

@@ -183,7 +183,7 @@ def test_spring_rig_has_onset_and_stiffens_past_its_rated_deflection():
 def test_a_stiff_base_spring_stroke_stays_inside_the_sensor_range(sampler):
     source = make_source("base-spring", base_width_mm=16.0, base_thickness_mm=1.8, cycles=1)
     truth = source.truth()
-    assert truth["stroke_mm"] < 10.5
+    assert truth["stroke_mm"] < 10.0
     data = sampler(source, 0.0, source.cycle_start_s(1))
     assert _tare(data).max() == pytest.approx(9.0, abs=0.1)
     assert data["volts"][:, 0].min() > 0.5  # above the Vernier's -10 N... +10 N output floor
@@ -372,3 +372,26 @@ def test_pin_voltages_speed_benchmark(capsys):
         print(f"\n[bench] pin_voltages: {per_call_us:.2f} us/call over 10,000 calls; "
               f"a new cycle table: {cycle_ms:.1f} ms")
     assert per_call_us > 0
+
+
+# --- the station's own fit recovers the truth (issue 5's acceptance, on bench data) ---------------
+
+@pytest.mark.parametrize(
+    "rig, variant",
+    [("side-spring", {"side_thickness_mm": 1.0}), ("side-spring", {"side_thickness_mm": 2.0}),
+     ("base-spring", {"base_width_mm": 24.0, "base_thickness_mm": 1.0}),
+     ("base-spring", {"base_width_mm": 16.0, "base_thickness_mm": 1.8})],
+)
+def test_the_station_fit_recovers_k_and_factor_from_three_cuts(rig, variant, sampler):
+    fit = pytest.importorskip("station.model.fit")
+    for cut in (1, 2, 3):
+        source = make_source(rig, seed=21, cut=cut, cycles=1, **variant)
+        truth = source.truth()
+        data = sampler(source, 0.0, source.cycle_start_s(1))
+        force = _tare(data)
+        press, _ = _press_release(data)
+        linear_mm = (0.4, 0.9 * truth["rated_deflection_mm"])  # past the toe, before the bottom-out
+        result = fit.fit_spring(data["disp_mm"][press], force[press], fit_range_mm=linear_mm,
+                                fea_slope_n_per_mm=truth["fea_slope_n_per_mm"])
+        assert result.k_n_per_mm == pytest.approx(truth["k_n_per_mm"], rel=0.02), cut
+        assert abs(result.factor - truth["factor"]) < 0.01, cut
