@@ -157,7 +157,10 @@ class Bench:
         try:
             client = RigClient(transport)
             identity = client.identify()
-            client.configure(rate_sps=self.rate_sps)
+            identity = replace(identity, config=client.configure(rate_sps=self.rate_sps))
+            # Drain what arrived before streaming (the boot banner of a fresh rig), so the
+            # client does not take that old boot notice for a reset in the stream.
+            client.read(0.05)
         except BaseException:
             transport.close()
             raise
@@ -194,22 +197,19 @@ class Bench:
         ident = self._identity
         if ident is None:
             return "not connected"
-        name = getattr(ident, "firmware", None) or getattr(ident, "name", "rig")
-        version = getattr(ident, "version", "")
-        board = getattr(ident, "board", "")
-        return " ".join(str(x) for x in (name, version, board) if x)
+        return f"{ident.firmware} {ident.firmware_version} on {ident.board}"
 
     def identity_text(self) -> str:
         ident = self._identity
         if ident is None:
             return "[b]Device[/b]: not connected"
-        fields_ = getattr(ident, "__dataclass_fields__", None)
-        items = (
-            {k: getattr(ident, k) for k in fields_} if fields_ else {"identity": str(ident)}
+        cfg = ident.config
+        return (
+            f"[b]Device[/b] on {self.port_label}\n"
+            f"  {ident.firmware} {ident.firmware_version} (protocol {ident.protocol_version})\n"
+            f"  board {ident.board} · {ident.adc} at {ident.adc_address}\n"
+            f"  {cfg.rate_sps} SPS · gain {cfg.gain} · channels {cfg.channels}"
         )
-        lines = [f"[b]Device[/b] on {self.port_label}"]
-        lines += [f"  {k}: {v}" for k, v in items.items() if v not in (None, "", {})]
-        return "\n".join(lines)
 
     def calibration_text(self) -> str:
         cal = self._calibration

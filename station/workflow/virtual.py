@@ -1,0 +1,76 @@
+"""The demo bench: the virtual rig in this process, and the "hand" that mounts each cut.
+
+:class:`VirtualBench` starts :class:`station.sim.rig.VirtualRig` (the real firmware on a pty)
+and, when the workflow mounts a sample, swaps in that cut's bench physics from
+:func:`station.sim.physics.make_source`: the N-th laser cut of the profile, pressed and
+released ``cycles`` times after a short rest for the tare, then left at rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+#: a brisk but human pace for the interactive demo (one cycle of 10 mm in about 3.5 s)
+APP_PACE = dict(speed_mm_s=10.0, dwell_s=0.2, rest_s=0.5, lead_in_s=0.8)
+#: the headless demo's pace: a fast hand, on a rig clock running faster than the wall
+HEADLESS_PACE = dict(speed_mm_s=25.0, dwell_s=0.05, rest_s=0.3, lead_in_s=0.6)
+
+
+@dataclass
+class VirtualBench:
+    """Owns one virtual rig. ``time_scale`` > 1 runs the rig's clock faster than the wall."""
+
+    seed: int = 0
+    time_scale: float = 1.0
+    faults: str | None = None
+    pace: dict | None = None
+
+    def __post_init__(self) -> None:
+        self.rig = None
+        self.pace = dict(self.pace or APP_PACE)
+
+    def start(self) -> str:
+        """Start the rig (once) and return its device path."""
+        from station.sim.rig import VirtualRig
+
+        if self.rig is None:
+            self.rig = VirtualRig(faults=self.faults, seed=self.seed, time_scale=self.time_scale)
+            self.rig.start()
+        return self.rig.path
+
+    def stop(self) -> None:
+        rig, self.rig = self.rig, None
+        if rig is not None:
+            rig.stop()
+
+    def calibration(self, base):
+        """The calibration the virtual sensors follow: the station's nominal defaults."""
+        from station.acquire.calibration import Calibration
+
+        return Calibration()
+
+    def _now_s(self) -> float:
+        return self.rig.clock.now_s() if self.rig is not None else 0.0
+
+    def mount_mechanism(self, mechanism, label: str, cut: int, cycles: int) -> None:
+        from station.sim.physics import make_source
+
+        self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=cycles,
+                                t0_s=self._now_s(), **self.pace))
+
+    def mount_spring(self, variant, sample: int, cycles: int = 3) -> None:
+        from station.sim.physics import make_source
+
+        dims = (
+            {"side_thickness_mm": variant.thickness_mm}
+            if variant.kind == "side"
+            else {"base_width_mm": variant.width_mm, "base_thickness_mm": variant.thickness_mm}
+        )
+        pace = dict(self.pace, speed_mm_s=min(self.pace["speed_mm_s"], 5.0))
+        self._mount(make_source(variant.rig, None, seed=self.seed, cut=sample, cycles=cycles,
+                                t0_s=self._now_s(), **pace, **dims))
+
+    def _mount(self, source) -> None:
+        if self.rig is None:
+            self.start()
+        self.rig.mount(source)
