@@ -1,0 +1,133 @@
+"""``station estimate PROFILE [PROFILE ...]``: the built-in FD estimator from the command line.
+
+Every PROFILE (.json or .svg) is loaded and checked first, so a bad file fails before any
+output; then each is estimated in this one process. ``--format json`` prints one JSON object
+per profile per line; ``csv`` one row per sample; ``plot`` a terminal plot of the press
+(forward) and release (reverse) curves. Without a PROFILE the built-in example (the
+reference triangle bump) is estimated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import shutil
+import sys
+
+from station.cli._mechanism_args import (
+    add_mechanism_arguments,
+    load_left_profile,
+    mechanism_from_args,
+    profile_length_from_args,
+    spring_table_from_args,
+)
+from station.errors import UsageError
+
+FORMATS = ("json", "csv", "plot")
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("profiles", nargs="*", metavar="PROFILE", help="profile files (.json or .svg); none: a built-in example")
+    add_mechanism_arguments(parser)
+    g = parser.add_argument_group("estimator")
+    g.add_argument("--mode", choices=("sandbox", "exact"), default="sandbox", help="sandbox (default: as the published sandbox) or exact geometry")
+    g.add_argument("--friction", type=float, default=None, metavar="MU", help="friction coefficient (default 0.2 sandbox, 0.21 exact)")
+    g.add_argument("--step", type=float, default=0.2, metavar="MM", help="displacement step (default 0.2)")
+    g.add_argument("--format", choices=FORMATS, default="plot", help="output format (default plot)")
+    g.add_argument("--detail", action="store_true", help="json: include per-side arrays (force, friction, deflection, angle, contact)")
+    g.add_argument("--width", type=int, default=None, help="plot width in columns (default: terminal)")
+    g.add_argument("--height", type=int, default=22, help="plot height in rows (default 22)")
+
+
+def _example_profile(args: argparse.Namespace):
+    from station.model.generators import triangle
+    from station.model.profile import profile_length_mm
+
+    length = profile_length_mm(args.travel)
+    return triangle(10.0, 13.0, 1.0, length_mm=length, name="example-triangle-bump")
+
+
+def run(args: argparse.Namespace) -> int:
+    from station.model.estimator import estimate
+
+    if args.step is not None and not args.step > 0:
+        raise UsageError(f"--step must be positive, got {args.step:g}")
+    if args.friction is not None and not 0 <= args.friction < 2:
+        raise UsageError(f"--friction must be in [0, 2), got {args.friction:g}")
+    profile_length_from_args(args)
+    table = spring_table_from_args(args)
+    lefts = [load_left_profile(p, args) for p in args.profiles] or [_example_profile(args)]
+    mechs = [mechanism_from_args(args, left) for left in lefts]
+    estimates = []
+    for mech in mechs:
+        est = estimate(mech, mode=args.mode, step_mm=args.step, friction=args.friction, table=table)
+        if args.format == "json":
+            print(json.dumps(est.to_json_dict(sides=args.detail), separators=(",", ":")), flush=True)
+        else:
+            estimates.append(est)
+    if args.format == "csv":
+        _write_csv(estimates, sys.stdout)
+        for est in estimates:
+            for w in est.warnings:
+                print(f"warning: {est.name}: {w}", file=sys.stderr)
+    elif args.format == "plot":
+        width = args.width or shutil.get_terminal_size((100, 24)).columns
+        if args.height < 6 or width < 30:
+            raise UsageError("the plot needs at least 30 columns and 6 rows")
+        text = render_plot(estimates, width=width, height=args.height)
+        if not sys.stdout.isatty():
+            import plotext
+
+            text = plotext.uncolorize(text)
+        print(text)
+        for est in estimates:
+            peak = int(est.forward_n.argmax())
+            print(f"{est.name}: peak {est.forward_n[peak]:.3f} N at {est.d_mm[peak]:.1f} mm ({est.mode}, "
+                  f"k_side {est.k_side_n_per_mm:.4f} N/mm, friction {est.friction:g})")
+            for w in est.warnings:
+                print(f"  warning: {w}")
+    return 0
+
+
+def _write_csv(estimates, out) -> None:
+    side_names = sorted({s for est in estimates for s in est.sides})
+    cols = ["name", "mode", "d_mm", "forward_n", "reverse_n", "base_n", "status"]
+    for s in side_names:
+        cols += [f"{s}_force_n", f"{s}_friction_n", f"{s}_deflection_mm", f"{s}_angle_deg", f"{s}_status"]
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(cols)
+    for est in estimates:
+        for i, d in enumerate(est.d_mm):
+            row = [est.name, est.mode, f"{d:.6g}", f"{est.forward_n[i]:.9g}", f"{est.reverse_n[i]:.9g}", f"{est.base_n[i]:.9g}", est.status[i]]
+            for s in side_names:
+                side = est.sides.get(s)
+                if side is None:
+                    row += ["", "", "", "", ""]
+                else:
+                    row += [f"{side.force_n[i]:.9g}", f"{side.friction_n[i]:.9g}", f"{side.deflection_mm[i]:.9g}",
+                            f"{side.angle_deg[i]:.9g}", side.status[i]]
+            w.writerow(row)
+
+
+def render_plot(estimates, *, width: int, height: int) -> str:
+    """Press (solid colours) and release curves of each estimate, as terminal text (plotext 6)."""
+    import plotext as plt
+
+    colors = ("red", "blue", "green", "magenta", "cyan", "yellow", "orange")
+    fig = plt.figure
+    fig.clear()
+    fig.theme("simple")
+    fig.plot_size(width, height)
+    fig.label("displacement (mm)", axis="x")
+    fig.label("force (N)", axis="y")
+    names = ", ".join(e.name for e in estimates[:3]) + (" ..." if len(estimates) > 3 else "")
+    fig.title(f"estimated FD curve ({estimates[0].mode}): {names}")
+    for n, est in enumerate(estimates):
+        pair = (colors[(2 * n) % len(colors)], colors[(2 * n + 1) % len(colors)])
+        for ys, label, color in ((est.forward_n, "press", pair[0]), (est.reverse_n, "release", pair[1])):
+            marker = plt.marker("braille", pixel=plt.pixel(foreground=color))
+            sig = fig.signal(est.d_mm.tolist(), ys.tolist(), marker=marker)
+            sig.label(f"{est.name} {label}" if len(estimates) > 1 else label)
+            fig.draw(sig)
+    return fig.build().string()
