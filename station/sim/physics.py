@@ -23,7 +23,7 @@ import math
 import threading
 import zlib
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -40,6 +40,7 @@ SIDE_RATED_MM = 4.0
 BASE_RATED_MM = 10.0
 """Base springs: the FEA's compression (Table 2 is the reaction at 10 mm / 10); the base rig's
 default stroke stops there (a longer ``stroke_mm`` shows the bottom-out)."""
+SENSOR_RANGE_N = 10.0
 MAX_SPRING_FORCE_N = 9.0
 """Spring rigs shorten their stroke so the peak stays inside the sensor's ±10 N range."""
 
@@ -144,7 +145,8 @@ def make_source(
     """Build the bench for one mount: rig kind, specimen, and this cut's truth.
 
     ``mechanism`` is a :class:`station.model.mechanism.Mechanism` (or a Profile, mounted as a
-    single-sided mechanism with the default springs); None mounts a default bump mechanism.
+    single-sided mechanism with the default springs, or a ``Mechanism.to_dict()``); None mounts
+    a default bump mechanism.
     For spring rigs it only supplies the default spring variant. ``options`` are the other
     :class:`BenchConfig` fields. Raises :class:`SimulationError` for a bad configuration.
     """
@@ -178,9 +180,13 @@ def _as_mechanism(mechanism: Any) -> Any:
         return Mechanism(left=generators.bump(), name="bump")
     if isinstance(mechanism, Profile):
         return Mechanism(left=mechanism)
+    if isinstance(mechanism, Mapping):
+        return Mechanism.from_dict(mechanism)
     if isinstance(mechanism, Mechanism):
         return mechanism
-    raise SimulationError(f"the mechanism rig needs a Mechanism or a Profile, not {type(mechanism).__name__}")
+    raise SimulationError(
+        f"the mechanism rig needs a Mechanism, a Profile or a mechanism dict, not {type(mechanism).__name__}"
+    )
 
 
 def _rng(config: BenchConfig, key: int, stream: str, *extra: int) -> np.random.Generator:
@@ -418,6 +424,7 @@ class BenchSource:
         self._lock = threading.Lock()
         self._two_pi_ripple = 2.0 * math.pi * self.pot.ripple_hz
         self._truth = self._make_truth(cut, specimen)
+        self._truth["warnings"] = self._range_warnings()
 
     # --- the interface the emulated ADS1115 reads -------------------------------------------
     def pin_voltages(self, t_s: float) -> tuple[float, float, float, float]:
@@ -525,6 +532,14 @@ class BenchSource:
             ratio=self.pot.ratio(disp).tolist(),
             contact=mechanics.contact_states(disp, self._close_mm, self._open_mm),
         )
+
+    def _range_warnings(self) -> list[str]:
+        x = np.linspace(self.plan.rest_mm, self.plan.bottom_mm, 2001)
+        peak = float(max(np.max(np.abs(self.law.force_n(x, np.ones_like(x)))),
+                         np.max(np.abs(self.law.force_n(x, -np.ones_like(x))))))
+        if peak > SENSOR_RANGE_N:
+            return [f"the force reaches {peak:.2f} N, beyond the sensor's ±{SENSOR_RANGE_N:g} N range"]
+        return []
 
     def _rest_a0(self, t_s: float) -> float:
         offset = float(self.force_sensor.offset_at(np.array([t_s]))[0])

@@ -334,8 +334,19 @@ def test_bad_configurations_are_simulation_errors(kwargs, words):
 
 
 def test_the_mechanism_rig_refuses_something_that_is_no_mechanism():
-    with pytest.raises(SimulationError, match="Mechanism or a Profile"):
+    with pytest.raises(SimulationError, match="Mechanism, a Profile"):
         make_source("mechanism", mechanism="bump.json")
+
+
+def test_a_mechanism_dict_mounts_like_the_mechanism():
+    mech = _mech(side_thickness_mm=1.4)
+    assert make_source("mechanism", mechanism=mech.to_dict()).truth() == make_source("mechanism", mechanism=mech).truth()
+
+
+def test_forces_beyond_the_sensor_range_are_flagged():
+    stiff = _mech(base_width_mm=16.0, base_thickness_mm=1.8)  # (10 + 1) mm x 0.93 N/mm
+    assert any("beyond the sensor" in w for w in make_source("mechanism", mechanism=stiff).truth()["warnings"])
+    assert make_source("mechanism", mechanism=_mech()).truth()["warnings"] == []
 
 
 # --- concurrency and speed -------------------------------------------------------------------------
