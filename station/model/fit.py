@@ -34,6 +34,8 @@ PAPER_FACTORS: dict[str, tuple[float, float]] = {"side": (0.57, 0.022), "base": 
 
 #: Minimum number of points for a fit.
 MIN_FIT_POINTS = 5
+#: The automatic range tolerates a window slope this many standard errors off (noise).
+SLOPE_SE_FACTOR = 2.5
 
 
 @dataclass(frozen=True)
@@ -243,17 +245,17 @@ def auto_fit_range(
     x_mm: np.ndarray,
     force_n: np.ndarray,
     *,
-    n_windows: int = 12,
+    n_windows: int = 20,
     onset_fraction: float = 0.05,
     tolerance: float = 0.10,
 ) -> tuple[float, float]:
     """The linear part of a loading curve, as a deflection range (mm).
 
-    The deflection span is cut into ``n_windows`` equal windows and a local slope is fitted in
-    each. Windows whose mean force is below ``onset_fraction`` of the peak force are the contact
-    onset and are dropped. The reference slope is the median of the remaining local slopes; the
-    range is the longest run of consecutive windows whose slope is within ``tolerance``
-    (relative) of it. This drops a soft onset (slope low) and a bottom-out (slope high) while
+    The deflection span is cut into ``n_windows`` equal windows and a local slope (with its
+    standard error) is fitted in each. Windows whose mean force is below ``onset_fraction`` of
+    the peak force are the contact onset and are dropped. The reference slope is the median of
+    the remaining local slopes; the range is the longest run of consecutive windows whose slope
+    is within ``tolerance`` (relative) of it, widened by ``SLOPE_SE_FACTOR`` standard errors. This drops a soft onset (slope low) and a bottom-out (slope high) while
     keeping the whole elastic region. Falls back to the full span when the curve is too short.
     """
     x = np.asarray(x_mm, dtype=float).ravel()
@@ -269,22 +271,30 @@ def auto_fit_range(
     idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n_windows - 1)
     peak = float(np.max(np.abs(y)))
     slopes = np.full(n_windows, np.nan)
+    errors = np.full(n_windows, np.nan)
     for w in range(n_windows):
         sel = idx == w
-        if np.count_nonzero(sel) < 3:
+        if np.count_nonzero(sel) < 4:
             continue
         xs, ys = x[sel], y[sel]
         if abs(float(ys.mean())) < onset_fraction * peak or np.ptp(xs) <= 0:
             continue
         dx = xs - xs.mean()
-        slopes[w] = float(np.dot(dx, ys - ys.mean()) / np.dot(dx, dx))
+        sxx = float(np.dot(dx, dx))
+        k = float(np.dot(dx, ys - ys.mean()) / sxx)
+        resid = ys - ys.mean() - k * dx
+        slopes[w] = k
+        errors[w] = math.sqrt(float(np.dot(resid, resid)) / (xs.size - 2) / sxx)
     good = np.isfinite(slopes)
     if np.count_nonzero(good) < 2:
         return lo, hi
     ref = float(np.median(slopes[good]))
     if ref == 0.0:
         return lo, hi
-    inside = good & (np.abs(slopes - ref) <= tolerance * abs(ref))
+    # A window is linear when its slope is within the tolerance of the reference, widened by
+    # its own standard error so that noise alone (soft springs) does not break the range.
+    allowed = tolerance * abs(ref) + SLOPE_SE_FACTOR * np.where(good, errors, 0.0)
+    inside = good & (np.abs(slopes - ref) <= allowed)
     best_start, best_len, start = 0, 0, None
     for w in range(n_windows + 1):
         if w < n_windows and inside[w]:

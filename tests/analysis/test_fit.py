@@ -50,7 +50,7 @@ def test_auto_range_drops_slack_onset_and_bottom_out():
     y = np.where(x < 0.5, 0.0, 0.4 * (x - 0.5))
     y = np.where(x > 5.0, 0.4 * 4.5 + 4.0 * (x - 5.0), y)
     lo, hi = auto_fit_range(x, y)
-    assert 0.5 <= lo <= 1.1
+    assert 0.5 <= lo <= 1.3  # windows under 5 % of the peak force count as onset
     assert 4.4 <= hi <= 5.0
     fit = fit_spring(x, y)
     assert fit.intercept.k_n_per_mm == pytest.approx(0.4, rel=1e-6)

@@ -1,0 +1,408 @@
+"""From run files to analyses: the glue between :mod:`station.storage` and :mod:`station.model`.
+
+The CLI commands (``analyze``, ``fit``, ``compare``, ``report``) and the report builder use
+these functions, so a run is read and interpreted the same way everywhere:
+
+- :func:`run_arrays` takes a run's columns as NumPy arrays;
+- :func:`spring_info` tells whether a run is a spring characterization and which spring;
+- :func:`analyze_run`, :func:`fit_runs`, :func:`compare_run` run one analysis;
+- :func:`collect_batch` reads a batch folder and analyses all of it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from station.errors import AnalysisError, ReportError, StationError
+from station.model.batch import BatchSummary, CutData, Limits, ProfileSummary, summarize_profile
+from station.model.compare import JND, Comparison, compare_samples
+from station.model.curves import direction_masks
+from station.model.fit import FactorSummary, FEACurve, SpringFit, fit_spring, summarize_factors
+from station.model.keypoints import KeyPoints, key_points
+
+SPRING_RIGS = {"side-spring": "side", "base-spring": "base"}
+
+
+@dataclass(frozen=True)
+class RunArrays:
+    """A run's columns as arrays (displacement mm, force N, labels)."""
+
+    disp_mm: np.ndarray
+    force_n: np.ndarray
+    direction: np.ndarray | None
+    contact: np.ndarray | None
+    stroke: np.ndarray | None
+
+
+def run_arrays(run: Any) -> RunArrays:
+    """Columns of a loaded run; a contact column is kept only if the run says it has one."""
+    df = run.data
+    if len(df) == 0:
+        raise AnalysisError(f"{Path(run.path).name}: the run holds no samples")
+
+    def col(name: str) -> np.ndarray | None:
+        return df[name].to_numpy() if name in df.columns else None
+
+    has_contact = bool(run.meta.get("has_contact", True))
+    return RunArrays(
+        disp_mm=df["disp_mm"].to_numpy(dtype=float),
+        force_n=df["force_n"].to_numpy(dtype=float),
+        direction=col("direction"),
+        contact=col("contact") if has_contact else None,
+        stroke=col("stroke"),
+    )
+
+
+def run_label(run: Any) -> str:
+    """"<sample> cut <N>" (or the file name when the run has no sample name)."""
+    sample = str(run.meta.get("sample") or Path(run.path).stem)
+    cut = run.meta.get("cut")
+    return f"{sample} cut {cut}" if cut not in (None, "", 0) else sample
+
+
+def load_runs(paths: Sequence[str | Path]) -> list[Any]:
+    """Load run files; a missing file or a file that is not a run is a one-line error."""
+    from station.storage import load_run
+
+    runs = []
+    for p in paths:
+        path = Path(p)
+        if not path.exists():
+            raise AnalysisError(f"no such run file: {path}")
+        if path.is_dir():
+            raise AnalysisError(f"{path} is a folder, not a run file")
+        runs.append(load_run(path))
+    return runs
+
+
+# -------------------------------------------------------------------------------------------
+# key points
+
+
+def analyze_run(run: Any) -> KeyPoints:
+    """Key points of one run (works for imported runs without profile or mechanism)."""
+    a = run_arrays(run)
+    return key_points(a.disp_mm, a.force_n, direction=a.direction, contact=a.contact)
+
+
+# -------------------------------------------------------------------------------------------
+# springs
+
+
+@dataclass(frozen=True)
+class SpringInfo:
+    """Which spring a run characterizes."""
+
+    kind: str
+    """"side" or "base"."""
+    variant: str
+    """e.g. "T 1.2 mm" or "W 20 × T 1.4 mm"."""
+    fea_slope_n_per_mm: float | None
+    spec: Mapping[str, Any] = field(default_factory=dict)
+
+
+def spring_info(run: Any, kind: str | None = None) -> SpringInfo | None:
+    """The spring under test: from the run's ``spring`` metadata or its rig name, with the FEA
+    slope from the metadata or the paper's tables. None for a mechanism run (unless ``kind``
+    forces a spring reading)."""
+    spec = dict(run.spring or {})
+    rig = str(run.meta.get("rig") or "")
+    k = kind or spec.get("kind") or spec.get("spring_kind") or SPRING_RIGS.get(rig)
+    if k is None:
+        return None
+    if k not in ("side", "base"):
+        raise AnalysisError(f"unknown spring kind {k!r} (use side or base)")
+    mech = getattr(run, "mechanism", None)
+    t = spec.get("thickness_mm")
+    w = spec.get("width_mm")
+    if k == "side":
+        t = t if t is not None else getattr(mech, "side_thickness_mm", None)
+        variant = f"T {float(t):g} mm" if t is not None else "side spring"
+    else:
+        t = t if t is not None else getattr(mech, "base_thickness_mm", None)
+        w = w if w is not None else getattr(mech, "base_width_mm", None)
+        variant = f"W {float(w):g} × T {float(t):g} mm" if t is not None and w is not None else "base spring"
+    fea = spec.get("fea_slope_n_per_mm")
+    if fea is None and t is not None:
+        from station.model import springs
+
+        try:
+            fea = springs.side_fea_slope(float(t)) if k == "side" else springs.base_fea_slope(float(w), float(t))
+        except (StationError, TypeError, ValueError):
+            fea = None
+    return SpringInfo(k, variant, None if fea is None else float(fea), spec)
+
+
+def cycle_bounds(a: RunArrays, *, min_span: float = 0.5) -> list[tuple[int, int]]:
+    """Sample index ranges [start, end) of the press/release cycles of a run.
+
+    A cycle starts with a press stroke that covers at least ``min_span`` of the run's
+    displacement span (short strokes from a hand's tremor at a dwell are not cycles) and
+    lasts until the next one starts.
+    """
+    if a.stroke is None or a.direction is None:
+        return []
+    press = a.direction == 1
+    span = float(np.nanmax(a.disp_mm) - np.nanmin(a.disp_mm)) if a.disp_mm.size else 0.0
+    starts = []
+    for s in np.unique(a.stroke[press]):
+        idx = np.flatnonzero(press & (a.stroke == s))
+        d = a.disp_mm[idx]
+        if idx.size and span > 0 and float(np.nanmax(d) - np.nanmin(d)) >= min_span * span:
+            starts.append(int(idx[0]))
+    starts.sort()
+    ends = starts[1:] + [a.disp_mm.size]
+    return list(zip(starts, ends))
+
+
+def spring_samples(run: Any, which: str = "both") -> tuple[np.ndarray, np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+    """Samples for a spring fit: all loading and unloading samples (``which="both"``, whose
+    mean cancels the material's hysteresis), or only ``press`` / ``release``; and per stroke."""
+    a = run_arrays(run)
+    press, release = direction_masks(a.disp_mm, a.direction)
+    sel = {"both": press | release, "press": press, "release": release}[which]
+    x, y = a.disp_mm[sel], a.force_n[sel]
+    strokes = []
+    for lo, hi in cycle_bounds(a):
+        m = sel.copy()
+        m[:lo] = False
+        m[hi:] = False
+        if np.count_nonzero(m) >= 10:
+            strokes.append((a.disp_mm[m], a.force_n[m]))
+    ok = np.isfinite(x) & np.isfinite(y)
+    return x[ok], y[ok], strokes
+
+
+def fit_run(run: Any, *, kind: str | None = None, fea: FEACurve | None = None,
+            fea_slope_n_per_mm: float | None = None, fit_range_mm: tuple[float, float] | None = None,
+            which: str = "both", zero: str = "onset", use_table: bool = True) -> tuple[SpringFit, SpringInfo | None]:
+    """Fit one spring run. Without ``fea``/``fea_slope_n_per_mm`` the FEA slope of the spring
+    named in the run (paper table) gives the correction factor, when ``use_table``."""
+    info = spring_info(run, kind)
+    x, y, strokes = spring_samples(run, which)
+    if fea is None and fea_slope_n_per_mm is None and use_table and info is not None:
+        fea_slope_n_per_mm = info.fea_slope_n_per_mm
+    try:
+        fit = fit_spring(x, y, label=run_label(run), fit_range_mm=fit_range_mm, fea=fea,
+                         fea_slope_n_per_mm=fea_slope_n_per_mm, zero=zero, strokes=strokes)
+    except AnalysisError as exc:
+        raise AnalysisError(f"{Path(run.path).name}: {exc}") from exc
+    return fit, info
+
+
+# -------------------------------------------------------------------------------------------
+# comparison
+
+
+def mechanism_of(run: Any, profile_path: str | Path | None = None) -> Any:
+    """The run's own Mechanism, with its left profile replaced by ``profile_path`` if given.
+
+    A run without a mechanism and no ``--profile`` cannot be compared: AnalysisError.
+    """
+    mech = getattr(run, "mechanism", None)
+    if profile_path is not None:
+        from dataclasses import replace
+
+        from station.model.mechanism import Mechanism
+        from station.model.profile import load_profile
+
+        prof = load_profile(profile_path)
+        mech = Mechanism(left=prof) if mech is None else replace(mech, left=prof)
+    if mech is None:
+        raise AnalysisError(
+            f"{Path(run.path).name} has no profile or mechanism to estimate; "
+            "give one with --profile FILE"
+        )
+    return mech
+
+
+def estimate_of(mech: Any, *, mode: str = "sandbox", table: Any = None) -> Any:
+    """The built-in estimate of a mechanism, on the estimator's default grid."""
+    from station.model.estimator import estimate
+
+    return estimate(mech, mode=mode, table=table)
+
+
+def compare_run(run: Any, *, profile_path: str | Path | None = None, mode: str = "sandbox",
+                jnd: JND | None = None, estimate: Any = None, table: Any = None) -> Comparison:
+    """Compare one run with the estimate of its own mechanism (or of ``profile_path``)."""
+    if estimate is None:
+        estimate = estimate_of(mechanism_of(run, profile_path), mode=mode, table=table)
+    a = run_arrays(run)
+    try:
+        return compare_samples(a.disp_mm, a.force_n, estimate, direction=a.direction,
+                               name=run_label(run), jnd=jnd)
+    except AnalysisError as exc:
+        raise AnalysisError(f"{Path(run.path).name}: {exc}") from exc
+
+
+# -------------------------------------------------------------------------------------------
+# batches
+
+
+@dataclass(frozen=True)
+class SpringFamily:
+    """The spring characterization of one family (side or base) in a batch."""
+
+    kind: str
+    runs: tuple[Any, ...]
+    fits: tuple[SpringFit, ...]
+    infos: tuple[SpringInfo | None, ...]
+    summary: FactorSummary
+    samples: tuple[tuple[str, np.ndarray, np.ndarray, SpringFit], ...]
+
+
+@dataclass(frozen=True)
+class BatchData:
+    """A batch folder, read and analysed."""
+
+    folder: Path
+    name: str
+    runs: tuple[Any, ...]
+    summary: BatchSummary
+    mechanisms: Mapping[str, Any]
+    profile_runs: Mapping[str, tuple[Any, ...]]
+    springs: tuple[SpringFamily, ...]
+    skipped: tuple[str, ...]
+    """Files that could not be read or analysed, each with the reason."""
+
+
+def _profile_key(run: Any) -> str:
+    return str(run.meta.get("sample") or run.meta.get("profile_name") or Path(run.path).stem)
+
+
+def _cut_no(run: Any) -> int | None:
+    try:
+        return int(run.meta.get("cut"))
+    except (TypeError, ValueError):
+        return None
+
+
+def collect_batch(
+    folder: str | Path,
+    *,
+    limits: Mapping[str, Limits] | None = None,
+    jnd: JND | None = None,
+    mode: str = "sandbox",
+) -> BatchData:
+    """Read every run in ``folder`` (``*.h5``, not recursive) and analyse the batch.
+
+    Mechanism runs are grouped by sample name (one profile, its cuts); spring runs by family.
+    Unreadable files are skipped with their reason; an empty folder is a ReportError.
+    """
+    from station.storage import load_run
+
+    root = Path(folder)
+    if not root.exists():
+        raise ReportError(f"no such batch folder: {root}")
+    if not root.is_dir():
+        raise ReportError(f"{root} is not a folder (give the batch folder, e.g. runs/demo)")
+    files = sorted(p for p in root.glob("*.h5") if not p.name.startswith("."))
+    runs, skipped = [], []
+    for p in files:
+        try:
+            runs.append(load_run(p))
+        except StationError as exc:
+            skipped.append(f"{p.name}: {exc}")
+    if not runs:
+        raise ReportError(f"{root} holds no readable run files (*.h5)")
+
+    groups: dict[str, list[Any]] = {}
+    spring_groups: dict[str, list[Any]] = {}
+    for r in runs:
+        info = spring_info(r)
+        if info is not None and r.meta.get("rig") in SPRING_RIGS:
+            spring_groups.setdefault(info.kind, []).append(r)
+        else:
+            groups.setdefault(_profile_key(r), []).append(r)
+
+    profiles, mechanisms, profile_runs = [], {}, {}
+    for name in sorted(groups):
+        members = sorted(groups[name], key=lambda r: (_cut_no(r) or 0, str(r.meta.get("start_time", ""))))
+        labels = _unique_labels(members)
+        cuts = []
+        for r, lab in zip(members, labels):
+            a = run_arrays(r)
+            cuts.append(CutData(lab, a.disp_mm, a.force_n, a.direction, a.contact, _cut_no(r)))
+        mech = next((r.mechanism for r in members if getattr(r, "mechanism", None) is not None), None)
+        est = None
+        if mech is not None:
+            try:
+                est = estimate_of(mech, mode=mode)
+            except StationError as exc:
+                skipped.append(f"{name}: no estimate ({exc})")
+        lim = None
+        if limits:
+            lim = limits.get(name, limits.get("*"))
+        try:
+            profiles.append(summarize_profile(name, cuts, estimate=est, limits=lim, jnd=jnd))
+        except StationError as exc:
+            skipped.append(f"{name}: not analysed ({exc})")
+            continue
+        mechanisms[name] = mech
+        profile_runs[name] = tuple(members)
+
+    families = []
+    for kind in ("side", "base"):
+        members = spring_groups.get(kind)
+        if not members:
+            continue
+        fits, infos, samples, ok_runs = [], [], [], []
+        for r in members:
+            try:
+                fit, info = fit_run(r, kind=kind)
+            except StationError as exc:
+                skipped.append(f"{Path(r.path).name}: not fitted ({exc})")
+                continue
+            x, y, _ = spring_samples(r)
+            fits.append(fit)
+            infos.append(info)
+            ok_runs.append(r)
+            samples.append((fit.label, x, y, fit))
+        if fits:
+            families.append(SpringFamily(kind, tuple(ok_runs), tuple(fits), tuple(infos),
+                                         summarize_factors(kind, fits), tuple(samples)))
+
+    batch_name = str(runs[0].meta.get("batch") or root.name)
+    return BatchData(
+        folder=root,
+        name=batch_name,
+        runs=tuple(runs),
+        summary=BatchSummary(batch_name, tuple(profiles)),
+        mechanisms=mechanisms,
+        profile_runs=profile_runs,
+        springs=tuple(families),
+        skipped=tuple(skipped),
+    )
+
+
+def _unique_labels(members: Sequence[Any]) -> list[str]:
+    labels, seen = [], {}
+    for i, r in enumerate(members):
+        c = _cut_no(r)
+        lab = str(c) if c is not None else str(i + 1)
+        if lab in seen:
+            seen[lab] += 1
+            lab = f"{lab}.{seen[lab]}"
+        else:
+            seen[lab] = 1
+        labels.append(lab)
+    return labels
+
+
+def finite_or_none(x: Any) -> Any:
+    """JSON-safe number: NaN and inf become None; NumPy scalars become Python ones."""
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(float(x)) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, dict):
+        return {k: finite_or_none(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [finite_or_none(v) for v in x]
+    return x
