@@ -1,0 +1,102 @@
+"""``station sim``: run the virtual rig on a pseudo-terminal until interrupted.
+
+The first line of stdout is the device path (open it like a serial port); the rig runs the
+real firmware against the bench physics of :mod:`station.sim.physics`. SIGINT or SIGTERM end
+it cleanly, writing the ledger (``--ledger``) of every frame sent and every fault injected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from station.errors import SimulationError, UsageError
+
+RIGS = ("mechanism", "side-spring", "base-spring")
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--profile", metavar="FILE", help="profile of the mechanism under test (.json/.svg)")
+    parser.add_argument("--rig", choices=RIGS, default="mechanism", help="what is mounted (default mechanism)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the cut draws, noise and faults (default 0)")
+    parser.add_argument("--cut", type=int, default=1, help="which cut of the specimen (1, 2, 3...; default 1)")
+    parser.add_argument("--truth", metavar="FILE", help="write the simulator's ground truth as JSON")
+    parser.add_argument("--faults", metavar="SPEC", default="",
+                        help="wire faults, e.g. drop=0.01,corrupt=0.01,garbage=0.001,reset_at=5s (docs/protocol.md)")
+    parser.add_argument("--ledger", metavar="FILE", help="on exit, write every frame sent and every fault injected (JSON)")
+    parser.add_argument("--time-scale", type=float, default=1.0, metavar="X",
+                        help="run the rig's clock X times faster than the wall clock (default 1)")
+    parser.add_argument("--speed", type=float, default=5.0, metavar="MM_S", help="probe speed (default 5 mm/s)")
+    parser.add_argument("--dwell", type=float, default=0.3, metavar="S", help="dwell at each end (default 0.3 s)")
+    parser.add_argument("--cycles", type=int, default=None, metavar="N", help="stop pressing after N cycles")
+    try:
+        from station.cli._mechanism_args import add_mechanism_arguments
+    except ImportError:  # pragma: no cover - the shared options module is optional
+        return
+    add_mechanism_arguments(parser)
+
+
+def _build_source(args: argparse.Namespace):
+    from station.sim import physics
+
+    mechanism = None
+    if args.profile:
+        from station.cli._mechanism_args import load_left_profile, mechanism_from_args
+
+        mechanism = mechanism_from_args(args, load_left_profile(args.profile, args))
+    elif args.rig == "mechanism" and getattr(args, "right", None):
+        raise UsageError("--right needs --profile (the left profile)")
+    return physics.make_source(
+        rig=args.rig, mechanism=mechanism, seed=args.seed, cut=args.cut,
+        speed_mm_s=args.speed, dwell_s=args.dwell, cycles=args.cycles,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from station.sim.faults import FaultPlan
+    from station.sim.rig import VirtualRig
+
+    if args.cut < 1:
+        raise UsageError(f"--cut counts from 1, got {args.cut}")
+    if args.time_scale <= 0:
+        raise UsageError(f"--time-scale must be positive, got {args.time_scale:g}")
+    plan = FaultPlan.parse(args.faults)
+    for option in ("truth", "ledger"):
+        path = getattr(args, option)
+        if path and not Path(path).resolve().parent.is_dir():
+            raise UsageError(f"--{option}: folder of {path} does not exist")
+    source = _build_source(args)
+    if args.truth:
+        truth = getattr(source, "truth", None)
+        if truth is None:
+            raise SimulationError("this bench has no ground truth to write")
+        Path(args.truth).write_text(json.dumps(truth(), indent=1, default=float))
+
+    done = threading.Event()
+    previous = {}
+
+    def _on_signal(signum, frame):  # noqa: ARG001
+        done.set()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        previous[sig] = signal.signal(sig, _on_signal)
+    rig = VirtualRig(source, faults=plan, seed=args.seed, time_scale=args.time_scale)
+    try:
+        path = rig.start()
+        print(path, flush=True)
+        print(f"virtual rig running ({args.rig}, seed {args.seed}, cut {args.cut}"
+              f"{', faults ' + plan.to_spec() if plan.any else ''}); Ctrl-C to stop",
+              file=sys.stderr, flush=True)
+        while not done.wait(0.5):
+            pass
+    finally:
+        ledger = rig.stop()
+        if args.ledger:
+            ledger.write(args.ledger)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0
