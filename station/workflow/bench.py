@@ -98,8 +98,12 @@ class Bench:
         config: Any = None,
         operator: str = "",
         rate_sps: int = 250,
+        port_lister: Callable[[], list] | None = None,
     ) -> None:
+        """``port_lister`` returns the machine's serial ports (default: pyserial's list, as
+        :func:`station.acquire.discovery.list_ports` gives it)."""
         self.runs_dir = Path(runs_dir)
+        self._port_lister = port_lister
         self.port = port
         self.virtual = virtual
         self.operator = operator
@@ -134,9 +138,11 @@ class Bench:
 
     def ports(self) -> list[tuple[str, str]]:
         """(device, description) of the serial ports on this machine."""
-        from station.acquire.discovery import list_ports
+        if self._port_lister is None:
+            from station.acquire.discovery import list_ports
 
-        ports = [(p.device, p.description) for p in list_ports()]
+            self._port_lister = list_ports
+        ports = [(p.device, p.description) for p in self._port_lister()]
         if self.virtual is not None and self.port:
             ports.insert(0, (self.port, "virtual rig (demo)"))
         return ports

@@ -49,6 +49,7 @@ class BatchScreen(StationScreen):
         Binding("l", "load", "Load plan"),
         Binding("s", "save", "Save plan"),
         Binding("e", "edit", "Cuts×cycles"),
+        Binding("u", "resume", "Resume interrupted"),
     ]
 
     def __init__(self) -> None:
@@ -110,10 +111,14 @@ class BatchScreen(StationScreen):
                 prompt.update(f"Batch {plan.name} was started before: press Enter to resume it.")
             else:
                 spec = plan.profiles[first.index]
-                prompt.update(
+                text = (
                     f"Mount profile {spec.label} ({spec.name}), cut 1 of {plan.cuts}, "
                     "leave it at rest, then press Enter."
                 )
+                others = self._resumable()
+                if others:
+                    text += f"\n(Batch {others[0].name} was interrupted: u resumes it.)"
+                prompt.update(text)
             progress.update(total=len(plan.steps()), progress=0)
             return
         done, total = runner.progress
@@ -166,7 +171,28 @@ class BatchScreen(StationScreen):
             return self._busy
         if action in ("load", "edit"):
             return runner is None
+        if action == "resume":
+            return runner is None and bool(self._resumable())
         return True
+
+    def _resumable(self) -> list[Path]:
+        """Interrupted batches in the runs folder, other than the plan on screen."""
+        plan = self.app.plan
+        found = BatchRunner.find_resumable(self.app.runs_dir) if self.app.runs_dir.exists() else []
+        return [p for p in found if plan is None or p.name != plan.name]
+
+    def action_resume(self) -> None:
+        found = self._resumable()
+        if not found or self.runner is not None:
+            return
+        try:
+            self.app.runner = BatchRunner.resume(found[0])
+        except StationError as exc:
+            self.app.show_error(exc)
+            return
+        self.app.plan = self.app.runner.plan
+        self.notify(f"Resumed batch {self.app.plan.name}.", title="Batch")
+        self.refresh_view()
 
     def action_next(self, _step: str = "") -> None:
         plan = self.app.plan

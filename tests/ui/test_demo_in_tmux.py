@@ -1,0 +1,51 @@
+"""`station demo` in a real terminal (tmux): it draws the Batch screen and quits cleanly."""
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+
+TMUX = shutil.which("tmux") or "/usr/bin/tmux"
+pytestmark = pytest.mark.skipif(not Path(TMUX).exists(), reason="tmux is not installed")
+
+
+def _capture(session: str) -> str:
+    out = subprocess.run([TMUX, "capture-pane", "-p", "-t", session], capture_output=True, text=True)
+    return out.stdout
+
+
+def _wait_for(session: str, text: str, timeout_s: float) -> str:
+    deadline = time.monotonic() + timeout_s
+    screen = ""
+    while time.monotonic() < deadline:
+        screen = _capture(session)
+        if text in screen:
+            return screen
+        time.sleep(0.3)
+    raise AssertionError(f"{text!r} never appeared; the screen was:\n{screen}")
+
+
+def test_station_demo_draws_and_quits(tmp_path):
+    session = f"station-{uuid.uuid4().hex[:8]}"
+    station = Path(sys.executable).with_name("station")
+    command = f"{station} demo --runs-dir {tmp_path / 'runs'}; echo EXIT=$?; sleep 30"
+    env = dict(os.environ, STATION_CONFIG=str(tmp_path / "station.toml"), TERM="xterm-256color")
+    subprocess.run(
+        [TMUX, "new-session", "-d", "-s", session, "-x", "80", "-y", "24", command],
+        check=True, env=env, cwd=tmp_path,
+    )
+    try:
+        screen = _wait_for(session, "Mount profile A", 30)
+        assert "1 Rig" in screen and "2 Batch" in screen
+        _wait_for(session, "Rig: virtual rig", 20)
+        subprocess.run([TMUX, "send-keys", "-t", session, "q"], check=True)
+        screen = _wait_for(session, "EXIT=", 20)
+        assert "EXIT=0" in screen
+        assert "Traceback" not in screen
+    finally:
+        subprocess.run([TMUX, "kill-session", "-t", session], capture_output=True)
