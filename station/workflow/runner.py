@@ -10,19 +10,23 @@ that was recorded but not yet reviewed resumes in review.
 from __future__ import annotations
 
 import json
+import os
+import re
 from dataclasses import asdict, dataclass, replace
 from datetime import datetime, timezone
 from enum import Enum
 from pathlib import Path
 from typing import Any
 
-from station.errors import StorageError
+from station.errors import StationError, StorageError
 from station.workflow.files import write_text_atomic
 from station.workflow.plan import BatchPlan, PlanError, Step, load_plan
 
 STATE_FILE = "batch-state.json"
 PLAN_FILE = "plan.toml"
 STATE_VERSION = 1
+#: retaken recordings move here: kept, but out of the batch folder the report reads
+RETAKEN_DIR = "retaken"
 
 
 class Phase(str, Enum):
@@ -207,11 +211,13 @@ class BatchRunner:
         }[self._phase]
 
     def sample_id(self, step: Step | None = None) -> str:
-        """The sample ID stored in the run file: ``<label>-cut<N>``."""
+        """The sample ID stored in the run file: the profile, ``<label>-<name>`` (the cut
+        number is stored beside it, and the report groups a profile's cuts by sample)."""
         step = step or self.step
         if step is None:
             raise TransitionError("the batch is finished")
-        return f"{step.label}-cut{step.cut}"
+        name = re.sub(r"[^A-Za-z0-9_-]+", "-", self.plan.profiles[step.index].name).strip("-")
+        return f"{step.label}-{name}" if name else step.label
 
     # -- transitions --------------------------------------------------------------------------
     def mounted(self) -> None:
@@ -241,18 +247,53 @@ class BatchRunner:
     def accept(self, note: str = "") -> None:
         self._review(StepStatus.ACCEPTED, note)
 
-    def flag(self, note: str) -> None:
-        """Keep the cut but mark it for attention, with a note saying why."""
-        self._review(StepStatus.FLAGGED, note.strip() or "flagged")
+    def flag(self, note: str) -> str | None:
+        """Keep the cut but mark it for attention, with a note saying why.
 
-    def retake(self) -> None:
-        """Discard this recording (the file stays) and record the same cut again."""
+        The note and flag are also written into the run file; if that fails (returned as a
+        message) the batch state still holds them."""
+        note = note.strip() or "flagged"
+        step = self._steps[self._index]
+        self._review(StepStatus.FLAGGED, note)
+        return self._annotate(self.batch_dir / self._records[step.key].run, note, True)
+
+    def retake(self) -> str | None:
+        """Set this recording aside and record the same cut again.
+
+        The run file is kept, moved into ``retaken/`` in the batch folder with a note, so
+        the batch's report leaves it out. Returns a message if the file could not be moved.
+        """
         self._expect(Phase.REVIEW)
         step = self._steps[self._index]
         rec = self._records[step.key]
-        retaken = rec.retaken + ((rec.run,) if rec.run else ())
+        problem = None
+        moved = rec.run
+        if rec.run:
+            src = self.batch_dir / rec.run
+            dst = self.batch_dir / RETAKEN_DIR / src.name
+            try:
+                dst.parent.mkdir(exist_ok=True)
+                if not dst.exists():
+                    os.replace(src, dst)
+                    moved = f"{RETAKEN_DIR}/{src.name}"
+            except OSError as exc:
+                problem = f"could not move {src.name} aside: {exc.strerror or exc}"
+        retaken = rec.retaken + ((moved,) if moved else ())
         self._set(step, replace(rec, status=StepStatus.PENDING, run=None, retaken=retaken))
         self._phase = Phase.TARE
+        if moved and moved.startswith(RETAKEN_DIR):
+            problem = self._annotate(self.batch_dir / moved, "retaken", None) or problem
+        return problem
+
+    @staticmethod
+    def _annotate(path: Path, note: str, flagged: bool | None) -> str | None:
+        from station.storage.reader import set_run_note
+
+        try:
+            set_run_note(path, note, flagged)
+        except StationError as exc:
+            return f"the note is kept in the batch, not in {path.name}: {exc}"
+        return None
 
     def last_retaken(self, step: Step | None = None) -> Path | None:
         step = step or self.step

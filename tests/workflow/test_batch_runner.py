@@ -44,7 +44,7 @@ def test_second_prompt_names_the_next_cut(tmp_path):
     _record(runner, tmp_path, "r0.h5")
     runner.accept()
     assert "profile A (pA), cut 2 of 3" in runner.prompt()
-    assert runner.sample_id() == "A-cut2"
+    assert runner.sample_id() == "A-pA"
 
 
 def test_retake_keeps_the_old_file_and_records_the_same_cut(tmp_path):
@@ -52,7 +52,7 @@ def test_retake_keeps_the_old_file_and_records_the_same_cut(tmp_path):
     first = _record(runner, tmp_path, "first.h5")
     runner.retake()
     assert runner.phase is Phase.TARE and runner.step.cut == 1
-    assert first.exists()
+    assert not first.exists() and (runner.batch_dir / "retaken" / "first.h5").exists()
     runner.tared()
     second = runner.batch_dir / "second.h5"
     second.write_bytes(b"x")
@@ -60,7 +60,7 @@ def test_retake_keeps_the_old_file_and_records_the_same_cut(tmp_path):
     runner.flag("edge chipped")
     rec = runner.record(runner.steps[0])
     assert rec.status is StepStatus.FLAGGED and rec.note == "edge chipped"
-    assert rec.retaken == ("first.h5",) and rec.run == "second.h5"
+    assert rec.retaken == ("retaken/first.h5",) and rec.run == "second.h5"
     assert runner.finished
 
 

@@ -20,7 +20,7 @@ from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot
-from station.ui.widgets.traces import trace_series
+from station.ui.widgets.traces import fmt_reading, trace_series
 from station.workflow.plan import load_plan, save_plan
 from station.workflow.runner import BatchRunner, Phase, StepStatus
 
@@ -38,18 +38,18 @@ class BatchScreen(StationScreen):
     # Enter does the obvious next step; the footer names it (one Enter binding per phase,
     # check_action enables the one that applies).
     BINDINGS = [
-        Binding("enter", "next('start')", "Start: tare & record", priority=True),
-        Binding("enter", "next('measure')", "Tare & record", priority=True),
+        Binding("enter", "next('start')", "Start: tare+record", priority=True),
+        Binding("enter", "next('measure')", "Tare+record", priority=True),
         Binding("enter", "next('recording')", "Recording…", priority=True),
         Binding("enter", "next('accept')", "Accept", priority=True),
         Binding("enter", "next('report')", "Write report", priority=True),
         Binding("r", "retake", "Retake"),
-        Binding("f", "flag", "Flag + note"),
-        Binding("x", "stop", "Stop recording"),
-        Binding("l", "load", "Load plan"),
-        Binding("s", "save", "Save plan"),
+        Binding("f", "flag", "Flag+note"),
+        Binding("x", "stop", "Stop"),
+        Binding("l", "load", "Load"),
+        Binding("s", "save", "Save"),
         Binding("e", "edit", "Cuts×cycles"),
-        Binding("u", "resume", "Resume interrupted"),
+        Binding("u", "resume", "Resume"),
     ]
 
     def __init__(self) -> None:
@@ -95,7 +95,7 @@ class BatchScreen(StationScreen):
             progress.update(total=1, progress=0)
             return
         title.update(
-            f"{plan.name}: {len(plan.profiles)} profiles × {plan.cuts} cuts × {plan.cycles} cycles"
+            f"{plan.name}\n{len(plan.profiles)} profiles × {plan.cuts} cuts × {plan.cycles} cycles"
         )
         runner = self.runner
         for step in plan.steps():
@@ -146,7 +146,8 @@ class BatchScreen(StationScreen):
         cycles = plan.cycles if plan else 0
         self.query_one("#detail", Static).update(
             f"{trace.state_label}   cycle {min(trace.cycles + 1, cycles)} of {cycles}   "
-            f"{trace.last_force_n:6.2f} N   {trace.last_disp_mm:5.2f} mm   {trace.samples} samples"
+            f"{fmt_reading(trace.last_force_n, 'N')}  {fmt_reading(trace.last_disp_mm, 'mm')}  "
+            f"{trace.samples} samples"
         )
 
     # -- actions ------------------------------------------------------------------------------
@@ -227,9 +228,11 @@ class BatchScreen(StationScreen):
 
     def action_retake(self) -> None:
         if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:
-            self.runner.retake()
+            problem = self.runner.retake()
             self.refresh_view()
-            self.notify("Recording kept on disk; press Enter to record this cut again.")
+            self.notify("The first recording is kept in retaken/; press Enter to record the cut again.")
+            if problem:
+                self.notify(problem, severity="warning")
 
     def action_flag(self) -> None:
         if not (self.runner and self.runner.phase is Phase.REVIEW):
@@ -237,8 +240,10 @@ class BatchScreen(StationScreen):
 
         def flagged(note: str | None) -> None:
             if note is not None and self.runner and self.runner.phase is Phase.REVIEW:
-                self.runner.flag(note)
+                problem = self.runner.flag(note)
                 self.refresh_view()
+                if problem:
+                    self.notify(problem, severity="warning")
 
         self.app.push_screen(
             TextDialog("Flag this cut", "Why? (kept with the run and in the report)",

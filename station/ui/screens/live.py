@@ -8,7 +8,7 @@ from textual.widgets import Static
 
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot
-from station.ui.widgets.traces import trace_series
+from station.ui.widgets.traces import fmt_reading, trace_series
 
 
 class LiveScreen(StationScreen):
@@ -41,7 +41,7 @@ class LiveScreen(StationScreen):
         self.query_one("#live-plot", FDPlot).show(trace_series(trace, estimate))
         self.query_one("#live-state", Static).update(
             f"{trace.state_label:<10} {mounted}   cycles {trace.cycles}   "
-            f"{trace.last_force_n:6.2f} N  {trace.last_disp_mm:5.2f} mm   "
+            f"{fmt_reading(trace.last_force_n, 'N')}  {fmt_reading(trace.last_disp_mm, 'mm')}   "
             f"{trace.samples} samples"
         )
 

@@ -116,10 +116,18 @@ class SpringsScreen(StationScreen):
             self.fits = []
         self._busy = True
         self._stop.clear()
+        self.refresh_bindings()
         self.measure(self.variant, len(self.fits) + 1)
 
     def action_stop(self) -> None:
         self._stop.set()
+
+    def check_action(self, action: str, parameters: tuple) -> bool | None:
+        if action == "stop":
+            return self._busy
+        if action in ("family", "variant", "record"):
+            return not self._busy
+        return True
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="spring")
     def measure(self, variant: SpringVariant, sample: int) -> None:
@@ -140,3 +148,7 @@ class SpringsScreen(StationScreen):
     def _fitted(self, fit) -> None:
         self.fits.append(fit)
         self.refresh_view()
+
+    def on_worker_state_changed(self, event) -> None:
+        if event.worker.group == "spring" and event.worker.is_finished:
+            self.refresh_bindings()

@@ -11,6 +11,13 @@ RELEASE_COLOR = "magenta"
 ESTIMATE_COLORS = ("orange", "green")
 
 
+def fmt_reading(value: float, unit: str) -> str:
+    """A reading for a status line: fixed width, a dash when there is none."""
+    if value != value:  # NaN: nothing measured yet
+        return f"{'–':>7} {unit}"
+    return f"{value:7.2f} {unit}"
+
+
 def trace_series(trace, estimate=None) -> list[Series]:
     """Measured press and release (as far as measured) and the estimate's two curves."""
     series: list[Series] = []
