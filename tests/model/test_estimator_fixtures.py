@@ -1,0 +1,69 @@
+"""The sandbox mode reproduces the published sandbox's reference curves sample by sample."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from station.model.estimator import estimate
+from station.model.mechanism import Mechanism
+from station.model.profile import Profile
+
+from conftest import FIXTURES
+
+
+def _estimate(fx: dict):
+    if fx["sides"] != "SINGLE":
+        pytest.skip("only single-sided fixtures are published")
+    prof = Profile.validated(fx["profiles"]["left"]["points_us"], name=fx["case"])
+    return estimate(Mechanism(prof, base_spring=fx["spring_enabled"]), fabrication_checks=False)
+
+
+def test_the_fixtures_are_there():
+    assert len(FIXTURES) >= 2
+
+
+def test_forward_and_reverse_match_within_a_micronewton(sandbox_fixture):
+    est = _estimate(sandbox_fixture)
+    fw = np.array(sandbox_fixture["force"])
+    rv = np.array(sandbox_fixture["forceReverse"])
+    peak = np.abs(fw).max()
+    np.testing.assert_allclose(est.d_mm, sandbox_fixture["d"], atol=1e-12)
+    assert np.abs(est.forward_n - fw).max() < 1e-6
+    assert np.abs(est.reverse_n - rv).max() < 1e-6
+    # The issue's acceptance bound, for the record: 1 % of the peak at every sample.
+    assert np.abs(est.forward_n - fw).max() < 0.01 * peak
+
+
+def test_intermediate_values_match(sandbox_fixture):
+    est = _estimate(sandbox_fixture)
+    side = est.sides["left"]
+    ref = sandbox_fixture["per_profile"]["left"]
+    np.testing.assert_array_equal(side.angle_deg, ref["angle"])  # whole bisection steps
+    np.testing.assert_allclose(side.deflection_mm, ref["deflection"], atol=1e-9)
+    np.testing.assert_allclose(side.ratio_force, ref["ratioForce"], atol=1e-7)
+    np.testing.assert_allclose(side.ratio_friction, ref["ratioFriction"], atol=1e-7)
+    np.testing.assert_allclose(side.contact_s_mm, ref["contact_s"], atol=1e-7)
+    np.testing.assert_allclose(side.contact_u_mm, ref["contact_u"], atol=1e-7)
+    np.testing.assert_allclose(side.force_n, ref["force"], atol=1e-8)
+    np.testing.assert_allclose(side.friction_n, ref["friction"], atol=1e-8)
+    assert all(s == "contact" for s in side.status)
+
+
+def test_corner_rounding_matches_the_effective_path(sandbox_fixture):
+    from station.model._path import round_corners
+
+    path = round_corners(np.array(sandbox_fixture["profiles"]["left"]["points_us"], dtype=float))
+    eff = np.array(sandbox_fixture["per_profile"]["left"]["effective_path_us"])
+    nodes = np.vstack([path.p0, path.p1[-1:]])
+    np.testing.assert_allclose(nodes, eff[:, :2], atol=1e-12)
+    np.testing.assert_allclose(path.c1 - path.p0, eff[:-1, 4:6], atol=1e-12)
+    np.testing.assert_allclose(path.c2 - path.p1, eff[1:, 2:4], atol=1e-12)
+
+
+def test_base_spring_force_is_the_sandbox_springforce(sandbox_fixture):
+    est = _estimate(sandbox_fixture)
+    if sandbox_fixture["spring_enabled"]:
+        np.testing.assert_allclose(est.base_n, sandbox_fixture["springForce"], rtol=1e-12)
+    else:
+        assert not est.base_n.any()
