@@ -150,7 +150,8 @@ class RigClient:
         self.retries = retries
         self.auto_restart = auto_restart
         self.decoder = FrameDecoder()
-        self._pending: list[Decoded] = []
+        # blocks received while waiting for replies, with "was the rig streaming then?"
+        self._pending: list[tuple[Decoded, bool]] = []
         self._seen = bytearray()  # the first bytes received, to name a foreign device
         self._settings: dict[str, Any] = {}
         self.streaming = False
@@ -197,7 +198,7 @@ class RigClient:
                         echoes += 1
                     keep.append(message)
                 if len(block.samples) or keep:
-                    self._pending.append(Decoded(block.samples, tuple(keep)))
+                    self._pending.append((Decoded(block.samples, tuple(keep)), self.streaming))
                 if isinstance(found, ErrorNotice):
                     raise DeviceError(f"the rig refused {name}: {found.message} ({found.code})")
                 if found is not None:
@@ -309,13 +310,14 @@ class RigClient:
         parts = self._pending
         self._pending = []
         if not parts:
-            parts = [self._receive(timeout_s)]
-        block = Decoded.concat(parts)
-        if self.auto_restart and self.streaming and any(
-            isinstance(m, BootNotice) for m in block.messages
-        ):
+            parts = [(self._receive(timeout_s), self.streaming)]
+        block = Decoded.concat([part for part, _ in parts])
+        rebooted = any(
+            isinstance(m, BootNotice) for part, streaming in parts if streaming for m in part.messages
+        )
+        if self.auto_restart and self.streaming and rebooted:
             self._restart_after_boot()
-            block = Decoded.concat([block] + self._pending)
+            block = Decoded.concat([block] + [part for part, _ in self._pending])
             self._pending = []
         return block
 
@@ -330,7 +332,7 @@ class RigClient:
         streaming if it was on (the rig rebooted, so its sequence starts again at 0)."""
         self.transport = reopen_transport(self.transport, timeout_s=timeout_s)
         identity = self.identify()
-        booted = any(isinstance(m, BootNotice) for part in self._pending for m in part.messages)
+        booted = any(isinstance(m, BootNotice) for part, _ in self._pending for m in part.messages)
         if self.streaming and not booted:
             self._restart_after_boot()  # else read() restarts it when it returns the BootNotice
         return identity

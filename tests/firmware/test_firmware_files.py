@@ -1,0 +1,83 @@
+"""The files copied to the board: only Trinket M0 modules, MicroPython syntax, small ints."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import station.firmware
+
+FIRMWARE = Path(station.firmware.__file__).resolve().parent
+BOARD_FILES = ("boot.py", "code.py", "protocol.py")
+
+# Built-in modules of CircuitPython 9.x on the Adafruit Trinket M0 (SAMD21, a small build),
+# from the "Module Support Matrix" of the CircuitPython docs
+# (https://docs.circuitpython.org/en/stable/shared-bindings/support_matrix.html, row
+# "Adafruit Trinket M0") plus the language built-ins every build has (builtins, gc, micropython,
+# sys, array, collections). Not on this board: json, binascii, adafruit_bus_device (built in on
+# bigger boards only), typing, dataclasses, re, io, select, traceback.
+TRINKET_M0_BUILTINS = frozenset({
+    "analogio", "array", "board", "builtins", "busio", "collections", "digitalio", "gc", "math",
+    "microcontroller", "micropython", "neopixel_write", "nvm", "os", "pwmio", "random", "rtc",
+    "storage", "struct", "supervisor", "sys", "time", "touchio", "usb_cdc", "usb_hid", "usb_midi",
+})
+# Libraries copied to CIRCUITPY/lib by `station firmware install`, and our own protocol module.
+COPIED = frozenset({"adafruit_ads1x15", "adafruit_bus_device", "protocol"})
+
+
+def imported_modules(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            assert node.level == 0, f"{path.name}: relative import"
+            names.add(node.module.split(".")[0])
+    return names
+
+
+@pytest.mark.parametrize("name", BOARD_FILES)
+def test_firmware_imports_only_modules_on_a_trinket_m0(name):
+    modules = imported_modules(FIRMWARE / name)
+    assert modules <= TRINKET_M0_BUILTINS | COPIED, modules - TRINKET_M0_BUILTINS - COPIED
+    assert "station" not in modules  # the firmware never imports host code
+
+
+@pytest.mark.parametrize("name", BOARD_FILES)
+def test_firmware_avoids_constructs_the_m0_build_lacks(name):
+    tree = ast.parse((FIRMWARE / name).read_text())
+    for node in ast.walk(tree):
+        assert not isinstance(node, ast.JoinedStr), f"{name}:{node.lineno}: f-string"
+        assert not isinstance(node, (ast.AnnAssign,)), f"{name}:{node.lineno}: annotation"
+        if isinstance(node, ast.Constant) and isinstance(node.value, int):
+            assert abs(node.value) < 2**30, f"{name}:{node.lineno}: long int {node.value}"
+        if isinstance(node, ast.FunctionDef):
+            assert node.returns is None and all(a.annotation is None for a in node.args.args), (
+                f"{name}:{node.lineno}: type annotations"
+            )
+
+
+@pytest.mark.parametrize("name", BOARD_FILES)
+def test_firmware_compiles_with_mpy_cross(name, tmp_path):
+    mpy_cross = Path(sys.executable).with_name("mpy-cross")
+    if not mpy_cross.exists():
+        pytest.skip("mpy-cross is not installed in this venv")
+    result = subprocess.run(
+        [str(mpy_cross), "-o", str(tmp_path / "out.mpy"), str(FIRMWARE / name)],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "out.mpy").stat().st_size > 0
+
+
+def test_protocol_keeps_device_ints_small():
+    from station.firmware import protocol as wire
+
+    assert wire.SEQ_MODULUS <= 2**29 and wire.TICKS_MODULUS == 2**29
+    assert wire.MAX_PAYLOAD <= 255
+    assert all(v < 2**16 for v in wire.CRC_TABLE)
