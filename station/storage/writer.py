@@ -30,6 +30,8 @@ from station.storage.paths import batch_dir, run_stem, safe_id, utc_stamp
 IN_PROGRESS_REASON = "run in progress, or the program stopped before closing the file"
 #: Below this much free space the writer stops the run cleanly (bytes).
 DEFAULT_MIN_FREE_BYTES = 16 * 1024 * 1024
+#: Per-dataset chunk cache: room for the chunk being filled (8192 rows x 8 bytes) and one more.
+CHUNK_CACHE_BYTES = 4 * layout.CHUNK_ROWS * 8
 
 
 def utc_now_iso() -> str:
@@ -155,10 +157,14 @@ class RunWriter:
         stem = run_stem(sample, cut, utc_stamp())
         part = folder / f".{stem}.{os.getpid()}.h5.part"
         try:
-            h5 = h5py.File(part, "x", libver="latest")
+            # A small chunk cache: appends only touch the last chunk of each dataset, and
+            # HDF5's default (1 MiB per dataset, filled with finished chunks) makes memory
+            # climb with run length. w0=1 evicts fully written chunks first.
+            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=CHUNK_CACHE_BYTES, rdcc_w0=1.0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
         try:
+            _limit_metadata_cache(h5)
             _build(
                 h5,
                 sample=sample, batch=safe_id(batch, fallback="default"), cut=cut,
@@ -406,6 +412,17 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     for path, dtype in ((layout.EVENTS, layout.EVENT_DTYPE), (layout.WIRE_LOG, layout.WIRE_DTYPE)):
         h5.create_dataset(path, shape=(0,), maxshape=(None,), dtype=dtype, chunks=(256,))
     h5.flush()
+
+
+def _limit_metadata_cache(h5: h5py.File, max_bytes: int = 4 * 1024 * 1024) -> None:
+    """Cap HDF5's metadata cache (32 MiB by default, grown on demand): an append-only run
+    needs little of it, and the cap keeps the writer's memory flat however long the run."""
+    config = h5.id.get_mdc_config()
+    config.set_initial_size = True
+    config.initial_size = min(config.initial_size, max_bytes)
+    config.min_size = min(config.min_size, max_bytes)
+    config.max_size = max_bytes
+    h5.id.set_mdc_config(config)
 
 
 def _link_unique(part: Path, folder: Path, stem: str) -> Path:
