@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import rows
+from storage_rows import rows
 
 from station.errors import ImportFormatError, StorageError
 from station.storage import RunWriter, load_run

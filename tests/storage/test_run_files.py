@@ -5,7 +5,7 @@ from __future__ import annotations
 import h5py
 import numpy as np
 import pytest
-from conftest import rows
+from storage_rows import rows
 
 from station.errors import RunFormatError, StorageError
 from station.storage import RunWriter, list_runs, load_dataframe, load_run, set_run_note
