@@ -290,7 +290,7 @@ def summarize_profile(
     flags: list[str] = []
     for c, x in zip(cuts, zeroed):
         y = np.asarray(c.force_n, dtype=float)
-        kp = key_points(c.disp_mm, y, direction=c.direction, contact=c.contact)
+        kp = key_points(c.disp_mm, y, direction=c.direction, contact=c.contact, frame="rest")
         pmask, rmask = direction_masks(x, c.direction)
         press = bin_curve(x[pmask], y[pmask], grid)
         release = bin_curve(x[rmask], y[rmask], grid)

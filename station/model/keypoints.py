@@ -51,7 +51,10 @@ class KeyPoints:
     n_press: int
     n_release: int
     zero_mm: float
-    """Raw displacement taken as the rest position (subtracted from every other value), mm."""
+    """Recorded displacement of the rest position, mm."""
+    frame: str
+    """Frame of every displacement here: "recorded" (as stored in the run, the calibrated
+    zero) or "rest" (mm from the rest position ``zero_mm``)."""
     peak: Point
     """Maximum force of the run and its displacement (what a force gauge reports as peak)."""
     tactile_peak: Point | None
@@ -67,7 +70,7 @@ class KeyPoints:
     hysteresis_nmm: float | None
     """Area between mean press and mean release curves, N·mm."""
     travel_mm: float
-    """Largest displacement reached, mm from rest."""
+    """Largest displacement reached, mm from the rest position (in either frame)."""
     has_contact_channel: bool
     press_curve: BinnedCurve | None = None
     release_curve: BinnedCurve | None = None
@@ -88,8 +91,11 @@ class KeyPoints:
         return d / self.tactile_peak.force_n
 
     def force_at(self, disp_mm: float) -> float | None:
-        """Mean press force at ``disp_mm`` (between filled bins), or None outside the data."""
-        return None if self.press_curve is None else self.press_curve.force_at(disp_mm)
+        """Mean press force at ``disp_mm`` (in this object's frame), or None outside the data."""
+        if self.press_curve is None:
+            return None
+        shift = self.zero_mm if self.frame == "recorded" else 0.0
+        return self.press_curve.force_at(disp_mm - shift)
 
     def to_dict(self) -> dict:
         p = lambda pt: None if pt is None else pt.to_dict()  # noqa: E731
@@ -100,6 +106,7 @@ class KeyPoints:
             "n_press": self.n_press,
             "n_release": self.n_release,
             "zero_mm": self.zero_mm,
+            "frame": self.frame,
             "peak_force_n": self.peak.force_n,
             "peak_disp_mm": self.peak.disp_mm,
             "tactile_peak": p(self.tactile_peak),
@@ -189,12 +196,18 @@ def key_points(
     direction: np.ndarray | None = None,
     contact: np.ndarray | None = None,
     step_mm: float = KEYPOINT_STEP_MM,
+    frame: str = "recorded",
 ) -> KeyPoints:
-    """Key points of one run's samples (raw displacement in mm, force in N).
+    """Key points of one run's samples (recorded displacement in mm, force in N).
 
-    The rest position (see :func:`~station.model.curves.rest_zero_mm`) is subtracted from the
-    displacements. A contact channel that never changes state counts as absent.
+    The analysis runs on displacements from the rest position (see
+    :func:`~station.model.curves.rest_zero_mm`); the points are reported in ``frame``:
+    "recorded" (as stored in the run, so that they match the file and the rig's calibrated
+    zero) or "rest". A contact channel that never changes state counts as absent. The binned
+    ``press_curve``/``release_curve`` are always on the rest frame.
     """
+    if frame not in ("recorded", "rest"):
+        raise AnalysisError(f"key points: frame must be 'recorded' or 'rest', not {frame!r}")
     x = np.asarray(disp_mm, dtype=float)
     y = np.asarray(force_n, dtype=float)
     if x.shape != y.shape or x.ndim != 1:
@@ -208,8 +221,13 @@ def key_points(
     press &= finite
     release &= finite
 
+    shift = zero if frame == "recorded" else 0.0
+
+    def pt(d: float, f: float) -> Point:
+        return Point(float(d) + shift, float(f))
+
     ipk = int(np.flatnonzero(finite)[np.argmax(y[finite])])
-    peak = Point(float(x[ipk]), float(y[ipk]))
+    peak = pt(x[ipk], y[ipk])
     travel = float(np.nanmax(x[finite]))
 
     press_curve = release_curve = None
@@ -234,9 +252,9 @@ def key_points(
             ia = _first_change(c, press, 1)
             ir = _first_change(c, release, 0)
             if ia is not None:
-                actuation = Point(float(x[ia]), float(y[ia]))
+                actuation = pt(x[ia], y[ia])
             if ir is not None:
-                release_pt = Point(float(x[ir]), float(y[ir]))
+                release_pt = pt(x[ir], y[ir])
 
     return KeyPoints(
         n_samples=int(x.size),
@@ -245,10 +263,11 @@ def key_points(
         n_press=int(np.count_nonzero(press)),
         n_release=int(np.count_nonzero(release)),
         zero_mm=zero,
+        frame=frame,
         peak=peak,
-        tactile_peak=tact,
-        valley=valley,
-        bottom_out=bottom,
+        tactile_peak=None if tact is None else pt(tact.disp_mm, tact.force_n),
+        valley=None if valley is None else pt(valley.disp_mm, valley.force_n),
+        bottom_out=None if bottom is None else pt(bottom.disp_mm, bottom.force_n),
         actuation=actuation,
         release_point=release_pt,
         hysteresis_nmm=hyst,

@@ -43,3 +43,15 @@ def test_unlabelled_import_splits_at_deepest_point():
     kp = key_points(x[20:], f[20:])
     assert kp.press[0] == 0 and kp.release[1] == x.size - 21
     assert kp.peak.disp_mm == pytest.approx(4.5)
+
+
+def test_points_in_the_recorded_frame_or_from_rest():
+    x, f, d = stroke_samples(click, travel=4.5, offset_mm=2.0)
+    rec = key_points(x, f, direction=d)
+    rest = key_points(x, f, direction=d, frame="rest")
+    assert rec.zero_mm == pytest.approx(2.0)
+    assert rec.peak.disp_mm == pytest.approx(6.5)
+    assert rest.peak.disp_mm == pytest.approx(4.5)
+    assert rec.tactile_peak.disp_mm - rest.tactile_peak.disp_mm == pytest.approx(2.0)
+    assert rec.force_at(3.0) == pytest.approx(rest.force_at(1.0))
+    assert rec.travel_mm == pytest.approx(rest.travel_mm) == pytest.approx(4.5)

@@ -1,0 +1,385 @@
+"""The self-contained HTML report: one file, inline CSS and SVG, no external resource.
+
+Every string that comes from a user or a file (sample names, operators, notes, paths, firmware
+names) goes through :func:`esc` (``html.escape`` with quotes), so a sample named
+``<script>`` shows as text.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import math
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from station import __version__
+from station.model.batch import ProfileSummary
+from station.reports.collect import BatchData, SpringFamily
+
+CSS = """
+:root { --ink:#1f2328; --muted:#57606a; --rule:#d0d7de; --soft:#f6f8fa; --accent:#0a4a7a;
+        --warn:#9a6700; --warnbg:#fff8c5; --bad:#a40e26; --badbg:#ffebe9; --ok:#1a7f37; --okbg:#dafbe1; }
+* { box-sizing: border-box; }
+html { font-size: 15px; }
+body { margin: 0; color: var(--ink); background: #fff;
+       font: 1rem/1.5 "Source Sans 3", "Segoe UI", system-ui, -apple-system, "Helvetica Neue", Arial, sans-serif; }
+main { max-width: 62rem; margin: 0 auto; padding: 2.5rem 2rem 4rem; }
+header.cover { border-bottom: 3px solid var(--accent); padding-bottom: 1rem; margin-bottom: 2rem; }
+header.cover .kicker { text-transform: uppercase; letter-spacing: .12em; font-size: .75rem; color: var(--accent); font-weight: 600; }
+h1 { font-size: 1.9rem; line-height: 1.2; margin: .2rem 0 .4rem; font-weight: 650; }
+h2 { font-size: 1.35rem; margin: 2.6rem 0 .8rem; padding-top: .6rem; border-top: 1px solid var(--rule); font-weight: 650; }
+h3 { font-size: 1.08rem; margin: 1.6rem 0 .5rem; font-weight: 650; }
+p.meta { color: var(--muted); margin: 0; font-size: .9rem; }
+p.lead { font-size: 1.05rem; }
+nav.toc { background: var(--soft); border: 1px solid var(--rule); border-radius: 6px; padding: .8rem 1.2rem; font-size: .92rem; }
+nav.toc ol { margin: .3rem 0 0; padding-left: 1.2rem; columns: 2; }
+nav.toc a { color: var(--accent); text-decoration: none; }
+table { border-collapse: collapse; width: 100%; margin: .6rem 0 1rem; font-size: .88rem;
+        font-variant-numeric: tabular-nums; }
+caption { caption-side: top; text-align: left; font-size: .85rem; color: var(--muted); padding-bottom: .35rem; }
+caption b { color: var(--ink); }
+th, td { padding: .32rem .55rem; border-bottom: 1px solid var(--rule); vertical-align: top; }
+thead th { border-bottom: 1.5px solid var(--ink); text-align: left; font-weight: 600; white-space: nowrap; }
+td.n, th.n { text-align: right; white-space: nowrap; }
+tbody tr:nth-child(even) td { background: #fbfcfd; }
+table.kv th { width: 13rem; text-align: left; font-weight: 600; color: var(--muted); }
+.figrow { display: flex; gap: 1.2rem; align-items: flex-start; flex-wrap: wrap; }
+figure { margin: .6rem 0 1.2rem; }
+figure.wide { flex: 1 1 30rem; }
+figure.narrow { flex: 0 0 13rem; }
+figure svg.figure { width: 100%; height: auto; display: block; }
+figcaption { font-size: .85rem; color: var(--muted); margin-top: .3rem; }
+figcaption b { color: var(--ink); }
+.badge { display: inline-block; border-radius: 999px; padding: .05rem .6rem; font-size: .78rem; font-weight: 650; letter-spacing: .03em; }
+.pass { background: var(--okbg); color: var(--ok); }
+.fail { background: var(--badbg); color: var(--bad); }
+.none { background: var(--soft); color: var(--muted); }
+ul.flags { list-style: none; padding: 0; margin: .4rem 0 1rem; }
+ul.flags li { border-left: 4px solid var(--warn); background: var(--warnbg); padding: .4rem .7rem; margin: .3rem 0; font-size: .9rem; }
+ul.flags li.bad { border-color: var(--bad); background: var(--badbg); }
+p.ok { border-left: 4px solid var(--ok); background: var(--okbg); padding: .4rem .7rem; font-size: .9rem; }
+.muted { color: var(--muted); }
+code { font-family: ui-monospace, "SF Mono", Menlo, Consolas, monospace; font-size: .85em; }
+footer { margin-top: 3rem; padding-top: .8rem; border-top: 1px solid var(--rule); color: var(--muted); font-size: .8rem; }
+section.profile, section.springs { break-before: page; }
+@media print {
+  html { font-size: 11pt; } main { max-width: none; padding: 0; } nav.toc { display: none; }
+  h2 { border-top: none; } a { color: inherit; text-decoration: none; }
+  figure, table { break-inside: avoid; }
+}
+"""
+
+
+def esc(value: Any) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def num(value: Any, digits: int = 3, unit: str = "") -> str:
+    """A number for a table cell (``—`` when missing); unit appended when given."""
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return esc(value)
+    if not math.isfinite(v):
+        return "—"
+    text = f"{v:.{digits}f}" if abs(v) < 1e5 else f"{v:.3g}"
+    if text.startswith("-") and float(text) == 0:
+        text = text[1:]
+    return f"{text}\u202f{esc(unit)}" if unit else text
+
+
+def pct(value: Any, digits: int = 1) -> str:
+    if value is None or not math.isfinite(float(value)):
+        return "—"
+    return f"{100 * float(value):.{digits}f}\u202f%"
+
+
+def table(header: Sequence[str], rows: Iterable[Sequence[str]], *, caption: str = "",
+          numeric: Sequence[int] = (), cls: str = "") -> str:
+    """An HTML table; header and caption are escaped here, cells must already be HTML."""
+    ncols = set(numeric)
+    head = "".join(f'<th{" class=n" if i in ncols else ""}>{esc(h)}</th>' for i, h in enumerate(header))
+    body = "".join(
+        "<tr>" + "".join(f'<td{" class=n" if i in ncols else ""}>{c}</td>' for i, c in enumerate(r)) + "</tr>"
+        for r in rows
+    )
+    cap = f"<caption>{caption}</caption>" if caption else ""
+    return f'<table class="{cls}">{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def kv_table(pairs: Iterable[tuple[str, str]], caption: str = "") -> str:
+    body = "".join(f"<tr><th>{esc(k)}</th><td>{v}</td></tr>" for k, v in pairs)
+    cap = f"<caption>{caption}</caption>" if caption else ""
+    return f'<table class="kv">{cap}<tbody>{body}</tbody></table>'
+
+
+def badge(passed: bool | None) -> str:
+    if passed is None:
+        return '<span class="badge none">no limits</span>'
+    return '<span class="badge pass">PASS</span>' if passed else '<span class="badge fail">FAIL</span>'
+
+
+def anchor(name: str) -> str:
+    return "p-" + "".join(c if c.isalnum() else "-" for c in name)
+
+
+# -------------------------------------------------------------------------------------------
+# provenance
+
+
+def _distinct(values: Iterable[Any]) -> list[str]:
+    out: list[str] = []
+    for v in values:
+        if v in (None, "", {}, []):
+            continue
+        s = _describe(v)
+        if s not in out:
+            out.append(s)
+    return out
+
+
+def _describe(v: Any) -> str:
+    if isinstance(v, dict):
+        keys = ("name", "sensor", "serial", "version", "protocol", "board", "kind", "range",
+                "slope", "intercept", "method", "date")
+        parts = [f"{k} {v[k]}" for k in keys if k in v and not isinstance(v[k], (dict, list))]
+        nested = [f"{k}: {_describe(x)}" for k, x in v.items() if isinstance(x, dict)]
+        if not parts and not nested:
+            parts = [f"{k} {x}" for k, x in list(v.items())[:6] if not isinstance(x, (dict, list))]
+        return "; ".join(parts + nested)
+    return str(v)
+
+
+def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
+    metas = [r.meta for r in data.runs]
+    starts = sorted(str(m.get("start_time")) for m in metas if m.get("start_time"))
+    ends = sorted(str(m.get("end_time")) for m in metas if m.get("end_time"))
+    join = lambda xs: "<br>".join(esc(x) for x in xs) or '<span class="muted">not recorded</span>'  # noqa: E731
+    statuses: dict[str, int] = {}
+    for m in metas:
+        statuses[str(m.get("status") or "unknown")] = statuses.get(str(m.get("status") or "unknown"), 0) + 1
+    return [
+        ("Batch", esc(data.name)),
+        ("Folder", f"<code>{esc(data.folder)}</code>"),
+        ("Run files", f"{len(data.runs)} ("
+         + ", ".join(f"{n} {esc(s)}" for s, n in sorted(statuses.items())) + ")"),
+        ("Measured", join([f"{starts[0]} to {ends[-1] if ends else '…'}"] if starts else [])),
+        ("Operators", join(_distinct(m.get("operator") for m in metas))),
+        ("Station versions", join(_distinct(m.get("station_version") for m in metas))),
+        ("Firmware", join(_distinct(m.get("firmware") for m in metas))),
+        ("Calibrations", join(_distinct(m.get("calibration") for m in metas))),
+        ("Rigs and sources", join(_distinct(f"{m.get('rig') or '?'} / {m.get('source') or '?'}" for m in metas))),
+        ("Report generated", esc(f"{_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')} "
+                                 f"by station {__version__}")),
+    ]
+
+
+# -------------------------------------------------------------------------------------------
+# sections
+
+
+class Figures:
+    """Numbers figures and tables in document order."""
+
+    def __init__(self) -> None:
+        self.fig = 0
+        self.tab = 0
+
+    def figure(self, svg: str, caption: str, cls: str = "wide") -> str:
+        self.fig += 1
+        return (f'<figure class="{cls}">{svg}<figcaption><b>Figure {self.fig}.</b> {caption}'
+                "</figcaption></figure>")
+
+    def caption(self, text: str) -> str:
+        self.tab += 1
+        return f"<b>Table {self.tab}.</b> {text}"
+
+
+def summary_section(data: BatchData, n: Figures) -> str:
+    rows = []
+    for p in data.summary.profiles:
+        st = {s.key: s for s in p.stats}
+        pk = st.get("peak_force_n")
+        rmse = st.get("rmse_rel")
+        gain = st.get("gain")
+        hyst = st.get("hysteresis_nmm")
+        rows.append([
+            f'<a href="#{anchor(p.name)}">{esc(p.name)}</a>',
+            str(p.n_cuts),
+            f"{num(pk.mean)} ± {num(pk.sd)}" if pk and pk.sd is not None else num(pk.mean if pk else None),
+            pct(pk.cv) if pk else "—",
+            pct(rmse.mean) if rmse else "—",
+            num(gain.mean, 2) if gain else "—",
+            num(hyst.mean, 2) if hyst else "—",
+            ", ".join(esc(d.label) for d in p.deviations) or "—",
+            badge(p.passed),
+        ])
+    n_flags = sum(len(p.flags) for p in data.summary.profiles)
+    intro = (f"<p class=lead>{len(data.summary.profiles)} profile(s), {data.summary.n_cuts} cut(s)"
+             + (f", {sum(len(f.fits) for f in data.springs)} spring sample(s)" if data.springs else "")
+             + f". {n_flags} flag(s) to review.</p>")
+    tab = table(
+        ["Profile", "Cuts", "Peak force (N)", "CV", "RMSE / peak", "Gain a", "Hysteresis (N·mm)",
+         "Deviating cuts", "Verdict"],
+        rows, numeric=(1, 2, 3, 4, 5, 6),
+        caption=n.caption("Batch summary. Peak force as mean ± SD across cuts; RMSE relative to the "
+                          "estimate's peak (press vs forward curve); gain a of measured = a·estimate + b."),
+    )
+    flags = "".join(
+        f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>'
+        for f in data.summary.flags
+    )
+    skipped = ""
+    if data.skipped:
+        skipped = ("<h3>Files not included</h3><ul class=flags>"
+                   + "".join(f"<li>{esc(s)}</li>" for s in data.skipped) + "</ul>")
+    flag_html = f"<h3>Flags</h3><ul class=flags>{flags}</ul>" if flags else "<p class=ok>No flags: every cut agrees with its siblings.</p>"
+    return f'<section id="summary"><h2>1. Summary</h2>{intro}{tab}{flag_html}{skipped}</section>'
+
+
+def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg: str,
+                    overlay_svg: str, n: Figures) -> str:
+    est = p.estimate
+    mode = esc(getattr(est, "mode", "")) if est is not None else ""
+    lim = ""
+    if p.limits is not None:
+        L = p.limits
+        ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
+        lim = (f" Limits: ±max({pct(L.tolerance_rel, 0)}, {num(L.tolerance_n, 2, 'N')}) around {ref}, "
+               f"{pct(L.min_inside, 0)} of the press curve inside. {badge(p.passed)}")
+    figs = (
+        '<div class="figrow">'
+        + n.figure(profile_svg, f"Edge profile of {esc(p.name)} in the (u, s) frame.", "narrow")
+        + n.figure(overlay_svg,
+                   f"{esc(p.name)}: measured cuts (press solid, release dashed, bin means on the "
+                   f"estimator's grid) over the built-in estimate{' (' + mode + ' mode)' if mode else ''}"
+                   " (forward solid black, reverse dashed) and the mean ± SD band of the cuts.")
+        + "</div>"
+    )
+    head = ["Metric"] + [f"Cut {c.label}" for c in p.cuts] + ["Mean", "SD", "CV"]
+    rows = []
+    for s in p.stats:
+        unit = f" ({s.unit})" if s.unit else ""
+        fmt = (lambda v: pct(v)) if s.key == "rmse_rel" else (lambda v: num(v))
+        rows.append([esc(s.label + unit)] + [fmt(v) for v in s.values]
+                    + [fmt(s.mean), fmt(s.sd), pct(s.cv) if s.cv is not None else "—"])
+    if any(c.inside_fraction is not None for c in p.cuts):
+        rows.append(["Inside tolerance band"] + [pct(c.inside_fraction, 0) for c in p.cuts] + ["", "", ""])
+        rows.append(["Verdict"] + [badge(c.passed) for c in p.cuts] + ["", "", ""])
+    mtab = table(head, rows, numeric=tuple(range(1, len(head))),
+                 caption=n.caption(f"Metrics of {esc(p.name)} per cut, with mean, SD and CV across cuts."))
+    ex_rows = []
+    for c in p.cuts:
+        if c.comparison is None:
+            continue
+        for e in c.comparison.extrema:
+            ex_rows.append([esc(c.label), esc(e.kind), num(e.est_disp_mm, 2), num(e.est_force_n),
+                            num(e.meas_disp_mm, 2), num(e.meas_force_n),
+                            num(e.disp_err_mm, 2), num(e.force_err_n),
+                            "—" if e.perceptible is None else ("yes" if e.perceptible else "no")])
+    jnd = p.cuts[0].comparison.jnd if p.cuts and p.cuts[0].comparison else None
+    extab = ""
+    if ex_rows:
+        extab = table(
+            ["Cut", "Kind", "Est. d (mm)", "Est. F (N)", "Meas. d (mm)", "Meas. F (N)", "Δd (mm)",
+             "ΔF (N)", "Perceptible"],
+            ex_rows, numeric=(2, 3, 4, 5, 6, 7),
+            caption=n.caption(
+                "Peaks and valleys of the estimate and the measured extremum each lines up with "
+                f"(within 1.5 mm). Perceptible: |ΔF| above the JND (Weber fraction "
+                f"{pct(jnd.weber if jnd else 0.1, 0)}, floor {num(jnd.floor_n if jnd else 0.05, 2, 'N')})."),
+        )
+    st_rows = []
+    for c in p.cuts:
+        cm = c.comparison
+        if cm is None:
+            continue
+        fmt_r = lambda rs: ", ".join(f"{a:.1f}–{b:.1f}" for a, b in rs) or "none"  # noqa: E731
+        st_rows.append([esc(c.label), num(cm.hysteresis_meas_nmm, 2), num(cm.hysteresis_est_nmm, 2),
+                        esc(fmt_r(cm.sticking_meas_mm)), esc(fmt_r(cm.sticking_est_mm))])
+    sttab = ""
+    if st_rows:
+        sttab = table(["Cut", "Hysteresis meas. (N·mm)", "Hysteresis est. (N·mm)",
+                       "Sticking meas. (mm)", "Sticking est. (mm)"], st_rows, numeric=(1, 2),
+                      caption=n.caption("Hysteresis (area between press and release) and sticking "
+                                        "ranges (release force vanishes / estimated reverse force < 0)."))
+    files = ", ".join(f"<code>{esc(Path(r.path).name)}</code>" for r in runs)
+    flags = "".join(f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>' for f in p.flags)
+    flag_html = f"<h3>Flags</h3><ul class=flags>{flags}</ul>" if flags else "<p class=ok>No flags for this profile.</p>"
+    mech = ""
+    m = getattr(est, "name", None)
+    if m:
+        mech = f" Mechanism: {esc(m)}."
+    return (f'<section class="profile" id="{anchor(p.name)}"><h2>{i}. Profile {esc(p.name)}</h2>'
+            f'<p class="meta">{p.n_cuts} cut(s).{mech}{lim}</p>'
+            f"{figs}{mtab}{extab}{sttab}{flag_html}"
+            f'<p class="meta">Run files: {files}</p></section>')
+
+
+def spring_section(i: int, fam: SpringFamily, scatter_svg: str, factor_svg: str, n: Figures,
+                   table_file: str | None) -> str:
+    s = fam.summary
+    rows = []
+    for fit, info, run in zip(fam.fits, fam.infos, fam.runs):
+        rows.append([esc(fit.label), esc(info.variant if info else ""), num(fit.k_n_per_mm, 4),
+                     num(fit.r2, 5), num(fit.residual_rms_n, 4), num(fit.onset_mm, 3),
+                     f"{num(fit.range_mm[0], 2)}–{num(fit.range_mm[1], 2)}",
+                     num(fit.origin.k_n_per_mm, 4), num(fit.fea_slope_n_per_mm, 4),
+                     num(fit.factor, 3), str(len(fit.strokes))])
+    tab = table(
+        ["Sample", "Variant", "k (N/mm)", "R²", "Resid. RMS (N)", "Onset (mm)", "Fit range (mm)",
+         "k through origin", "FEA slope (N/mm)", "Factor", "Strokes"],
+        rows, numeric=(2, 3, 4, 5, 7, 8, 9, 10),
+        caption=n.caption(
+            "Spring coefficient per sample: least squares on loading and unloading samples over the "
+            "automatic fit range, deflection zero at the fitted onset; the fit through the recorded "
+            "zero (the paper's) beside it; factor = Σ(F_meas·F_sim)/Σ(F_sim²)."),
+    )
+    fac_rows = [[
+        esc(s.kind), str(s.n_samples), num(s.k_mean_n_per_mm, 4), num(s.k_sd_n_per_mm, 4), pct(s.k_cv),
+        num(s.factor_mean, 3), num(s.factor_sd, 3), num(s.paper_factor, 2), num(s.paper_sd, 3),
+        num(None if s.factor_mean is None or s.paper_factor is None else s.factor_mean - s.paper_factor, 3),
+    ]]
+    ftab = table(["Family", "Samples", "k mean (N/mm)", "k SD", "k CV", "Factor mean", "Factor SD",
+                  "Paper factor", "Paper SD", "Δ vs paper"], fac_rows, numeric=tuple(range(1, 10)),
+                 caption=n.caption(f"Correction factor of the {esc(s.kind)} springs beside the paper's "
+                                   "(Shape-Haptics, CHI '22)."))
+    note = (f'<p class="meta">Lab-calibrated table written to <code>{esc(table_file)}</code>.</p>'
+            if table_file else "")
+    return (f'<section class="springs" id="springs-{esc(fam.kind)}"><h2>{i}. Spring characterization: '
+            f"{esc(fam.kind)} springs</h2>"
+            + n.figure(scatter_svg, "Force vs displacement of each sample (decimated), fitted lines "
+                       "from the onset over the fit range (shaded).")
+            + tab
+            + n.figure(factor_svg, "Spring coefficient per sample and the correction factor with its "
+                       "mean, beside the paper's mean ± SD (grey band).")
+            + ftab + note + "</section>")
+
+
+def document(data: BatchData, sections: Sequence[str], toc: Sequence[tuple[str, str]]) -> str:
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%d %B %Y")
+    toc_html = "".join(f'<li><a href="#{esc(a)}">{esc(t)}</a></li>' for a, t in toc)
+    return (
+        "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8>"
+        '<meta name=viewport content="width=device-width, initial-scale=1">'
+        f"<title>Batch report: {esc(data.name)}</title><style>{CSS}</style></head><body><main>"
+        '<header class="cover"><div class="kicker">Shape-Haptics Station · batch report</div>'
+        f"<h1>{esc(data.name)}</h1>"
+        f'<p class="meta">{now} · {len(data.runs)} run file(s) · station {esc(__version__)}</p></header>'
+        f'<nav class="toc"><b>Contents</b><ol>{toc_html}</ol></nav>'
+        + "".join(sections)
+        + '<footer>Generated by Shape-Haptics Station. Forces in N, displacements in mm from the rest '
+          "position. Methods: docs/analysis.md. CSV tables of every number in this report are in the "
+          "same folder.</footer></main></body></html>\n"
+    )
+
+
+def provenance_section(data: BatchData, n: Figures) -> str:
+    return ('<section id="provenance"><h2>2. Provenance</h2>'
+            + kv_table(provenance_pairs(data), n.caption("Where these numbers come from."))
+            + "</section>")
