@@ -80,8 +80,8 @@ def report_dir(runner_or_batch_dir) -> Path:
 
 def generate_report(batch_dir: str | Path, out_dir: str | Path | None = None) -> Path:
     """Write the batch's HTML report; returns the path of the report's main file."""
-    from station.reports import generate_batch_report
+    from station.reports.build import build_report
 
     batch_dir = Path(batch_dir)
     out = Path(out_dir) if out_dir is not None else report_dir(batch_dir)
-    return Path(generate_batch_report(batch_dir, out))
+    return build_report(batch_dir, out).html

@@ -117,6 +117,8 @@ class Bench:
         self._monitor_stop = threading.Event()
         self._ring: deque = deque(maxlen=MONITOR_SAMPLES)
         self._ring_lock = threading.Lock()
+        self._received = 0
+        """Samples the monitor has received since connecting (the ring keeps the last ones)."""
         self._acq = None
         self._lost: str | None = None
         self._rate_sps = 0.0
@@ -124,6 +126,8 @@ class Bench:
         self.mounted_label: str | None = None
         self.mounted_estimate = None
         self._segmenter = None
+        self._last_trace: Trace | None = None
+        """The last recording, shown until the next mount (review looks at it)."""
 
     # -- connection ---------------------------------------------------------------------------
     @property
@@ -284,18 +288,18 @@ class Bench:
                 force, disp, direction, samples["a0"], samples["a1"], samples["a2"], t
             ):
                 self._ring.append(row)
+            self._received += len(samples)
 
     def _window(self, seconds: float, *, wait: bool = True) -> np.ndarray:
         """The last ``seconds`` of monitored samples as an (n, 7) array (waits for them)."""
         if not self.connected or self._monitor is None:
             raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
-        deadline = time.monotonic() + seconds + 2.0
+        scale = getattr(self.virtual, "time_scale", 1.0) if self.virtual is not None else 1.0
+        deadline = time.monotonic() + seconds / scale + 2.0
         n_wanted = max(10, int(seconds * self.rate_sps * 0.9))
-        start = len(self._ring)
+        start = self._received
         while wait and time.monotonic() < deadline:
-            with self._ring_lock:
-                have = len(self._ring)
-            if have - start >= n_wanted or have >= MONITOR_SAMPLES:
+            if self._received - start >= n_wanted:
                 break
             if self._lost:
                 raise TransportError(f"the rig stopped answering: {self._lost}")
@@ -344,6 +348,8 @@ class Bench:
         acq = self._acq
         if acq is not None:
             return self._acq_trace(acq)
+        if self._last_trace is not None:
+            return self._last_trace
         with self._ring_lock:
             rows = list(self._ring)
         if not rows:
@@ -421,12 +427,14 @@ class Bench:
         """The sample is on the rig. On the virtual rig this swaps in that cut's physics."""
         if self.virtual is not None:
             self.virtual.mount_mechanism(spec.build(plan.base_dir), spec.label, cut, plan.cycles)
+        self._last_trace = None
         self.mounted_label = f"{spec.label} ({spec.name}) cut {cut}"
         self.mounted_estimate = self._estimates.get(spec.label)
 
     def mount_spring(self, variant, sample: int) -> None:
         if self.virtual is not None:
             self.virtual.mount_spring(variant, sample)
+        self._last_trace = None
         self.mounted_label = f"{variant.label}, sample {sample}"
         self.mounted_estimate = None
 
@@ -459,9 +467,131 @@ class Bench:
         operator: str = "",
         timeout_s: float | None = None,
     ) -> RecordResult:
-        """Record until ``cycles`` press/release cycles are complete, ``stop`` is set, or the
-        rig goes away. The run file keeps whatever arrived, with its status and reason."""
-        raise NotImplementedError("recording lands with station.acquire.acquisition")
+        """Record until ``cycles`` press/release cycles are complete and the slider rests,
+        ``stop`` is set, or the rig goes away. The run file keeps every sample that arrived,
+        with its status ("ok", or "aborted" and why)."""
+        from station.storage.writer import RunWriter
+
+        if self._client is None:
+            raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
+        if self._lost:
+            raise TransportError(
+                f"the rig connection was lost ({self._lost}); reconnect it on the Rig screen (1)"
+            )
+        self._stop_monitor()
+        writer = RunWriter.create(
+            self.runs_dir, sample=sample, batch=batch, cut=cut, operator=operator or self.operator,
+            mechanism=mechanism, rig=rig, spring=spring,
+            calibration=self._calibration.to_dict(),
+            firmware=self._identity.to_json_dict() if self._identity else None,
+            source="virtual-rig" if self.virtual is not None else "rig",
+        )
+        recording = _Recording(self._client, writer, self._calibration, cycles)
+        self._acq = recording
+        try:
+            status, reason = recording.run(stop, timeout_s or RECORD_TIMEOUT_S)
+        finally:
+            self._acq = None
+            self._lost = recording.lost
+            writer.update_wire(recording.wire_stats())
+            writer.close(status, reason, cycles=recording.cycles)
+            self._last_trace = recording.trace()
+            if self._lost is None:
+                self._start_monitor()
+        return RecordResult(writer.path, status, reason, recording.stored, recording.cycles)
 
     def _acq_trace(self, acq) -> Trace:
-        raise NotImplementedError
+        return acq.trace()
+
+
+#: a recording that never completes its cycles stops after this long (s)
+RECORD_TIMEOUT_S = 600.0
+#: rows kept for the live display of a recording (the file keeps them all)
+DISPLAY_ROWS = 20000
+
+
+class _Recording:
+    """One run's acquisition loop: every valid sample to the writer, a snapshot for display.
+
+    Runs in the caller's thread (a worker); :meth:`trace` may be called from any thread.
+    """
+
+    def __init__(self, client, writer, calibration, cycles: int) -> None:
+        from station.acquire.pipeline import SampleProcessor
+
+        self.client = client
+        self.writer = writer
+        self.cycles_wanted = cycles
+        self.processor = SampleProcessor(calibration)
+        self.lost: str | None = None
+        self.stored = 0
+        self._rows: deque = deque()
+        self._n_display = 0
+        self._lock = threading.Lock()
+
+    @property
+    def cycles(self) -> int:
+        return self.processor.segmenter.cycles
+
+    def run(self, stop: threading.Event, timeout_s: float) -> tuple[str, str]:
+        from station.acquire.segment import REST
+
+        deadline = time.monotonic() + timeout_s
+        seg = self.processor.segmenter
+        try:
+            self.processor.new_stream()
+            self.client.start()
+            while True:
+                block = self.client.read(0.1)
+                self._store(block)
+                if self.cycles >= self.cycles_wanted and seg.direction == REST:
+                    break
+                if stop.is_set():
+                    return "aborted", f"stopped by the operator after {self.cycles} cycles"
+                if time.monotonic() > deadline:
+                    return "aborted", f"no {self.cycles_wanted} cycles within {timeout_s:g} s"
+            self.client.stop()
+            self._store(self.client.read(0.0))
+        except StationError as exc:
+            if not isinstance(exc, (TransportError, DeviceError)):
+                raise
+            self.lost = exc.message
+            try:
+                self.writer.add_event("disconnect", exc.message[:240])
+            except StationError:
+                pass
+            return "aborted", f"the rig was disconnected: {exc.message}"
+        return "ok", ""
+
+    def _store(self, block) -> None:
+        processed = self.processor.process(block)
+        rows = processed.rows
+        if len(rows):
+            self.writer.append(rows)
+            self.stored += len(rows)
+            with self._lock:
+                self._rows.append(rows[["disp_mm", "force_n", "direction"]].copy())
+                self._n_display += len(rows)
+                while self._n_display - len(self._rows[0]) > DISPLAY_ROWS:
+                    self._n_display -= len(self._rows.popleft())
+        for event in processed.events:
+            self.writer.add_event(event.kind, event.detail, time_s=event.time_s, seq=event.seq)
+        self.writer.flush_if_due()
+
+    def wire_stats(self) -> dict[str, int]:
+        dec = self.client.stats
+        seq = self.processor.tracker.stats
+        return {"frames": dec.frames, "corrupt": dec.corrupt, "garbage_bytes": dec.garbage_bytes,
+                "missing": seq.missing, "gaps": seq.gaps, "resets": seq.resets}
+
+    def trace(self) -> Trace:
+        with self._lock:
+            parts = list(self._rows)
+        if not parts:
+            return Trace()
+        rows = np.concatenate(parts)
+        seg = self.processor.segmenter
+        return Trace(
+            disp_mm=rows["disp_mm"].astype(float), force_n=rows["force_n"].astype(float),
+            direction=rows["direction"].astype("i1"), cycles=seg.cycles, state=int(seg.direction),
+        )

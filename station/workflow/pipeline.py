@@ -36,10 +36,9 @@ def run_batch(bench, runner: BatchRunner, progress: Callable[[str], None] = lamb
         if runner.phase is Phase.REVIEW:
             runner.accept()
             continue
+        bench.mount(runner.plan, spec, step.cut)
         if runner.phase is Phase.MOUNT:
-            bench.mount(runner.plan, spec, step.cut)
             runner.mounted()
-        bench.estimate(runner.plan, spec)
         bench.tare()
         runner.tared()
         t0 = time.monotonic()

@@ -11,9 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 #: a brisk but human pace for the interactive demo (one cycle of 10 mm in about 3.5 s)
-APP_PACE = dict(speed_mm_s=10.0, dwell_s=0.2, rest_s=0.5, lead_in_s=0.8)
+APP_PACE = dict(speed_mm_s=10.0, dwell_s=0.2, rest_s=0.5, lead_in_s=1.2)
 #: the headless demo's pace: a fast hand, on a rig clock running faster than the wall
-HEADLESS_PACE = dict(speed_mm_s=25.0, dwell_s=0.05, rest_s=0.3, lead_in_s=0.6)
+HEADLESS_PACE = dict(speed_mm_s=25.0, dwell_s=0.05, rest_s=0.3, lead_in_s=1.5)
 
 
 @dataclass

@@ -321,10 +321,11 @@ class BatchScreen(StationScreen):
         step = runner.step
         spec = runner.plan.profiles[step.index]
         try:
-            if runner.phase is Phase.MOUNT:
-                self.bench.mount(runner.plan, spec, step.cut)
-                runner.mounted()
             self._estimate = self.bench.estimate(runner.plan, spec)
+            # Mounting again on a retake is a no-op on a real rig; the virtual hand starts over.
+            self.bench.mount(runner.plan, spec, step.cut)
+            if runner.phase is Phase.MOUNT:
+                runner.mounted()
             self.app.call_from_thread(self._say, f"Taring… leave {spec.label} at rest.")
             offset = self.bench.tare()
             runner.tared()
