@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import bump_curve, stroke_samples
+from analysis_synth import bump_curve, stroke_samples
 
 from station.errors import AnalysisError
 from station.model.batch import CutData, Limits, find_deviations, load_limits, summarize_profile

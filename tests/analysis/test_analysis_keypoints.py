@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import stroke_samples
+from analysis_synth import stroke_samples
 
 from station.model.keypoints import key_points
 

@@ -7,7 +7,7 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
-from conftest import mechanism_batch, spring_batch
+from report_runs import mechanism_batch, spring_batch
 
 from station.cli import main
 from station.reports.build import build_report

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import FakeEstimate, bump_curve, stroke_samples
+from analysis_synth import FakeEstimate, bump_curve, stroke_samples
 
 from station.errors import AnalysisError
 from station.model.compare import JND, compare_samples, extrema
