@@ -365,9 +365,10 @@ class SequenceTracker:
     def restart(self, *, reset: bool = False) -> None:
         """A new stream begins (a new ``start``, or ``reset=True``: the firmware rebooted).
 
-        Its sequence numbers begin again at 0; ``stream`` in later blocks counts up.
+        Its sequence numbers begin again at 0; ``stream`` in later blocks counts up. A reboot
+        before the first sample (the boot notice of a rig just plugged in) is not counted.
         """
-        if reset:
+        if reset and self._received:
             self._resets += 1
         if self._started:
             self._stream += 1

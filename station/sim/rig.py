@@ -405,15 +405,22 @@ def _run_foreign(machine: Machine, kind: str) -> None:
             link.write(f"${sentence}*{checksum:02X}\r\n".encode())
             machine.sleep(1.0)
             link.read_available()
-    # The CircuitPython console: a banner, then the REPL echoing what it is sent.
-    link.write(BANNER.replace(b"code.py output:\r\n", b"") + b"\r\n>>> ")
+    # The CircuitPython console after code.py ended: the first key enters the REPL (banner
+    # and prompt), after that it echoes what it is sent.
+    in_repl = False
     while True:
         machine.wait_input(1.0)
         machine.checkpoint()
         data = link.read_available()
+        if not data:
+            continue
+        if not in_repl:
+            in_repl = True
+            link.write(b"\r\nAdafruit CircuitPython 9.2.1 on 2024-11-20; "
+                       b"Adafruit Trinket M0 with samd21e18\r\n>>> ")
+            data = data[1:]
         if data:
-            echo = data.replace(b"\r", b"\r\n>>> ")
-            link.write(echo)
+            link.write(data.replace(b"\r", b"\r\n>>> "))
 
 
 class VirtualRig:
