@@ -1,0 +1,399 @@
+"""The acquisition thread: read the rig, store every valid sample, segment strokes.
+
+:class:`Acquisition` owns the read loop of one run. It reads blocks from a
+:class:`~station.acquire.client.RigClient`, turns them into rows (:class:`SampleProcessor`),
+appends them to the :class:`~station.storage.writer.RunWriter` (which flushes at least every
+0.25 s), and keeps a small thread-safe :class:`Snapshot` for displays. A display may skip
+snapshots; storage never skips a sample.
+
+It survives a disconnect: the client reconnects to the same port, streaming resumes in the
+same run, and the gap is recorded as ``disconnect``/``reconnect`` events. It stops at
+``cycles`` complete press-release cycles, after ``duration_s`` of run time, on :meth:`stop`,
+or on a failure, whose reason becomes the run's ``status_reason``.
+
+Typical use (what ``station acquire`` does)::
+
+    acq = start_run(client, runs_dir, sample="C", cut=2, calibration=cal, settings=...)
+    result = acq.wait()
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from station.acquire.calibration import Calibration, Tare, tare
+from station.acquire.pipeline import SampleProcessor
+from station.acquire.segment import RELEASE, SegmentParams
+from station.errors import DisconnectedError, StationError, StorageError
+from station.storage import layout
+
+#: Snapshot states, in the order a run goes through them.
+STATES = ("starting", "running", "reconnecting", "stopping", "done")
+
+
+@dataclass(frozen=True)
+class AcquisitionSettings:
+    """How a run is acquired and when it stops."""
+
+    rate_sps: int | None = None
+    #: Stop after this many complete press + release cycles.
+    cycles: int | None = None
+    #: Stop after this much run time (s, device clock).
+    duration_s: float | None = None
+    segment: SegmentParams = field(default_factory=SegmentParams)
+    read_timeout_s: float = 0.05
+    reconnect_timeout_s: float = 15.0
+    #: Points kept for the live display (the last N samples).
+    history: int = 4000
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """What a display needs, copied under a lock; cheap to take at any rate."""
+
+    state: str
+    n_samples: int
+    time_s: float
+    force_n: float
+    disp_mm: float
+    direction: int
+    stroke: int
+    cycles: int
+    rate_sps: float
+    wire: Mapping[str, int]
+    #: The last ``settings.history`` samples, oldest first.
+    disp_mm_history: np.ndarray
+    force_n_history: np.ndarray
+    direction_history: np.ndarray
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class AcquisitionResult:
+    path: Path
+    status: str
+    reason: str
+    n_samples: int
+    cycles: int
+    duration_s: float
+    wire: Mapping[str, int]
+
+
+class Acquisition:
+    """One run's read loop in its own thread: ``start()``, ``stop()``, ``wait()``, ``snapshot()``.
+
+    ``on_rows`` (optional) is called from the acquisition thread with each stored block of
+    rows (:data:`~station.storage.layout.ROW_DTYPE`); keep it quick. Its exceptions are
+    ignored: a display must never stop storage.
+    """
+
+    def __init__(
+        self,
+        client: Any,
+        writer: Any,
+        calibration: Calibration,
+        *,
+        settings: AcquisitionSettings = AcquisitionSettings(),
+        on_rows: Callable[[np.ndarray], None] | None = None,
+    ) -> None:
+        self.client = client
+        self.writer = writer
+        self.calibration = calibration
+        self.settings = settings
+        self.on_rows = on_rows
+        self.processor = SampleProcessor(calibration, settings.segment)
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._stop_status = "ok"
+        self._stop_reason = ""
+        self._thread: threading.Thread | None = None
+        self._result: AcquisitionResult | None = None
+        self._state = "starting"
+        self._message = ""
+        self._reconnects = 0
+        self._t0 = 0.0
+        n = max(1, settings.history)
+        self._hist_d = np.full(n, np.nan)
+        self._hist_f = np.full(n, np.nan)
+        self._hist_dir = np.zeros(n, dtype="i1")
+        self._hist_n = 0
+        self._last = (np.nan, np.nan, 0)
+
+    # -- control ----------------------------------------------------------------------------
+
+    @property
+    def path(self) -> Path:
+        return self.writer.path
+
+    def start(self) -> "Acquisition":
+        """Start the acquisition thread (streaming starts there)."""
+        if self._thread is not None:
+            raise RuntimeError("this acquisition was already started")
+        self._thread = threading.Thread(target=self._run_safely, name="acquisition", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self, reason: str = "stopped by the operator", *, status: str = "ok") -> None:
+        """Ask the run to end (status ``ok``, or ``aborted`` to discard it as a retake)."""
+        if not self._stop.is_set():
+            self._stop_status, self._stop_reason = status, reason
+            self._stop.set()
+
+    def abort(self, reason: str = "aborted by the operator") -> None:
+        self.stop(reason, status="aborted")
+
+    def wait(self, timeout: float | None = None) -> AcquisitionResult | None:
+        """Wait for the run to end; the result, or None if ``timeout`` passed first."""
+        if self._thread is None:
+            raise RuntimeError("start() the acquisition first")
+        self._thread.join(timeout)
+        return self._result
+
+    def run(self) -> AcquisitionResult:
+        """Run in the calling thread until a stop condition; returns the result."""
+        self._run_safely()
+        assert self._result is not None
+        return self._result
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    @property
+    def result(self) -> AcquisitionResult | None:
+        return self._result
+
+    def snapshot(self) -> Snapshot:
+        """The current state for a display (thread-safe, copies)."""
+        with self._lock:
+            n = self._hist_n
+            size = len(self._hist_d)
+            if n < size:
+                sl = slice(0, n)
+                d, f, r = self._hist_d[sl].copy(), self._hist_f[sl].copy(), self._hist_dir[sl].copy()
+            else:
+                k = n % size
+                d = np.concatenate((self._hist_d[k:], self._hist_d[:k]))
+                f = np.concatenate((self._hist_f[k:], self._hist_f[:k]))
+                r = np.concatenate((self._hist_dir[k:], self._hist_dir[:k]))
+            last_d, last_f, last_dir = self._last
+            elapsed = time.monotonic() - self._t0 if self._t0 else 0.0
+            seg = self.processor.segmenter
+            return Snapshot(
+                state=self._state, n_samples=self.processor.stored,
+                time_s=self.processor.last_time_s, force_n=last_f, disp_mm=last_d,
+                direction=last_dir, stroke=seg.stroke, cycles=seg.cycles,
+                rate_sps=self.processor.stored / elapsed if elapsed > 0 else 0.0,
+                wire=self._wire(), disp_mm_history=d, force_n_history=f, direction_history=r,
+                message=self._message,
+            )
+
+    # -- the loop ---------------------------------------------------------------------------
+
+    def _run_safely(self) -> None:
+        status, reason = "failed", "the acquisition stopped unexpectedly"
+        try:
+            status, reason = self._loop()
+        except StorageError as exc:
+            status, reason = "failed", f"storage: {exc}"
+        except StationError as exc:
+            status, reason = "failed", str(exc)
+        except Exception as exc:  # noqa: BLE001 - the run must still be closed with a reason
+            status, reason = "failed", f"internal error: {type(exc).__name__}: {exc}"
+        finally:
+            self._finish(status, reason)
+
+    def _loop(self) -> tuple[str, str]:
+        client, settings = self.client, self.settings
+        if settings.rate_sps:
+            client.configure(rate_sps=settings.rate_sps)
+        _drain(client)
+        client.start()
+        self.processor.new_stream()
+        self._t0 = time.monotonic()
+        self._set_state("running")
+        while not self._stop.is_set():
+            try:
+                decoded = client.read(settings.read_timeout_s)
+            except DisconnectedError as exc:
+                self._reconnect(exc)
+                continue
+            self._store(self.processor.process(decoded))
+            self.writer.update_wire(self._wire())
+            self.writer.flush_if_due()
+            done = self._stop_condition()
+            if done:
+                return "ok", done
+        return self._stop_status, self._stop_reason
+
+    def _store(self, out) -> None:
+        for ev in out.events:
+            self.writer.add_event(ev.kind, ev.detail, time_s=ev.time_s, seq=ev.seq)
+        if len(out.rows):
+            self.writer.append(out.rows)
+            self._remember(out.rows)
+
+    def _stop_condition(self) -> str:
+        s, seg = self.settings, self.processor.segmenter
+        if s.cycles and seg.cycles >= s.cycles and seg.direction != RELEASE:
+            return f"{seg.cycles} cycles done"
+        if s.duration_s and self.processor.last_time_s >= s.duration_s:
+            return f"duration {s.duration_s:g} s reached"
+        return ""
+
+    def _reconnect(self, exc: DisconnectedError) -> None:
+        lost_at = time.monotonic()
+        self._set_state("reconnecting", str(exc))
+        self.writer.add_event("disconnect", str(exc)[:240], time_s=self.processor.last_time_s,
+                              seq=self.processor.last_seq)
+        self.writer.flush()
+        try:
+            self.client.reconnect(timeout_s=self.settings.reconnect_timeout_s)
+        except StationError as exc2:
+            raise DisconnectedError(f"the rig disconnected and did not come back: {exc2}") from exc2
+        gap_s = time.monotonic() - lost_at
+        self._reconnects += 1
+        self.processor.new_stream(gap_s=gap_s)
+        self.writer.add_event("reconnect", f"streaming again after {gap_s:.2f} s without the rig",
+                              time_s=self.processor.last_time_s, seq=self.processor.last_seq)
+        self._set_state("running", f"reconnected after {gap_s:.1f} s")
+
+    def _finish(self, status: str, reason: str) -> None:
+        self._set_state("stopping")
+        try:
+            sent = self.client.stop()
+            # Samples that arrived between our last read and the stop reply are valid: store them.
+            self._store(self.processor.process(self.client.read(0.0)))
+            self.processor.tracker.finish(sent)  # samples lost at the very end count too
+        except Exception:  # noqa: BLE001 - the rig may be gone; the run is closed regardless
+            pass
+        cycles = self.processor.segmenter.cycles
+        try:
+            self.writer.update_wire(self._wire())
+            self.writer.add_event("stop", reason[:240], time_s=self.processor.last_time_s,
+                                  seq=self.processor.last_seq)
+        except StationError:
+            pass
+        self.writer.close(status, reason, cycles=cycles)
+        with self._lock:
+            self._result = AcquisitionResult(
+                path=self.writer.path, status=status, reason=reason,
+                n_samples=self.processor.stored, cycles=cycles,
+                duration_s=self.processor.last_time_s, wire=self._wire(),
+            )
+            self._state = "done"
+            self._message = reason
+
+    # -- helpers ----------------------------------------------------------------------------
+
+    def _wire(self) -> dict[str, int]:
+        dec = self.client.stats
+        seq = self.processor.tracker.stats
+        return {
+            "frames": int(dec.frames), "corrupt": int(dec.corrupt),
+            "garbage_bytes": int(dec.garbage_bytes), "missing": int(seq.missing),
+            "gaps": int(seq.gaps), "resets": int(seq.resets), "reconnects": self._reconnects,
+        }
+
+    def _set_state(self, state: str, message: str = "") -> None:
+        with self._lock:
+            self._state, self._message = state, message
+
+    def _remember(self, rows: np.ndarray) -> None:
+        with self._lock:
+            size = len(self._hist_d)
+            tail = rows[-size:]
+            idx = (self._hist_n + np.arange(len(tail))) % size
+            self._hist_d[idx] = tail["disp_mm"]
+            self._hist_f[idx] = tail["force_n"]
+            self._hist_dir[idx] = tail["direction"]
+            self._hist_n += len(tail)
+            last = rows[-1]
+            self._last = (float(last["disp_mm"]), float(last["force_n"]), int(last["direction"]))
+        if self.on_rows is not None:
+            try:
+                self.on_rows(rows)
+            except Exception:  # noqa: BLE001 - display problems never stop storage
+                pass
+
+
+def _drain(client: Any) -> None:
+    """Discard samples of an earlier stream still buffered (they precede our ``start``)."""
+    client.read(0.0)
+
+
+def read_window(client: Any, seconds: float) -> np.ndarray:
+    """Stream for ``seconds`` and return the raw samples (SAMPLE_DTYPE); for tare and calibration."""
+    client.start()
+    parts = []
+    deadline = time.monotonic() + seconds
+    try:
+        while time.monotonic() < deadline:
+            block = client.read(min(0.05, max(0.0, deadline - time.monotonic())))
+            if len(block.samples):
+                parts.append(block.samples)
+    finally:
+        client.stop()
+        _drain(client)
+    if not parts:
+        from station.errors import RigTimeoutError
+
+        raise RigTimeoutError(f"no samples from the rig in {seconds:g} s")
+    return np.concatenate(parts)
+
+
+def measure_tare(client: Any, calibration: Calibration, *, window_s: float = 0.5,
+                 max_sd_n: float = 0.02, max_span_n: float = 0.1) -> tuple[Calibration, Tare]:
+    """Tare from a quiet window read now (not part of any run): the calibration with its
+    ``tare_n`` set, and the :class:`Tare`. :class:`CalibrationError` when not quiet."""
+    samples = read_window(client, window_s)
+    result = tare(calibration.force.force_n(samples["a0"]), max_sd_n=max_sd_n, max_span_n=max_span_n)
+    return calibration.with_tare(result.offset_n), result
+
+
+def start_run(
+    client: Any,
+    runs_dir: str | Path,
+    *,
+    sample: str,
+    calibration: Calibration,
+    settings: AcquisitionSettings = AcquisitionSettings(),
+    batch: str = "default",
+    cut: int = 1,
+    operator: str = "",
+    mechanism: Any = None,
+    rig: str = "mechanism",
+    spring: Mapping[str, Any] | None = None,
+    profile: Any = None,
+    tare_info: Tare | None = None,
+    on_rows: Callable[[np.ndarray], None] | None = None,
+    **writer_kwargs: Any,
+) -> Acquisition:
+    """Create the run file (with the rig's identity and the calibration) and start acquiring."""
+    from station.storage.writer import RunWriter
+
+    identity = getattr(client, "identity", None)
+    firmware = identity.to_json_dict() if identity is not None and hasattr(identity, "to_json_dict") else None
+    extra: dict[str, Any] = {"settings": {"rate_sps": settings.rate_sps, "cycles": settings.cycles,
+                                          "duration_s": settings.duration_s,
+                                          "hysteresis_mm": settings.segment.hysteresis_mm,
+                                          "rest_s": settings.segment.rest_s}}
+    if tare_info is not None:
+        extra["tare"] = tare_info.__dict__
+    writer = RunWriter.create(
+        runs_dir, sample=sample, batch=batch, cut=cut, operator=operator, mechanism=mechanism,
+        rig=rig, spring=spring, calibration=calibration, firmware=firmware,
+        source=f"rig:{getattr(getattr(client, 'transport', None), 'name', '?')}", profile=profile,
+        extra=extra, **writer_kwargs,
+    )
+    return Acquisition(client, writer, calibration, settings=settings, on_rows=on_rows).start()
+
+
+__all__ = ["Acquisition", "AcquisitionResult", "AcquisitionSettings", "Snapshot", "measure_tare",
+           "read_window", "start_run", "layout"]
