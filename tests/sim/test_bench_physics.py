@@ -195,24 +195,35 @@ def _mech(**kw):
     return Mechanism(left=generators.bump(), **kw)
 
 
-def test_mechanism_forces_track_the_exact_model_of_the_true_cut(sampler):
-    source = make_source("mechanism", mechanism=_mech(), seed=4, cut=1, cycles=1, speed_mm_s=10.0)
+@pytest.mark.parametrize(
+    "mechanism",
+    [
+        Mechanism(left=generators.bump()),
+        Mechanism(left=generators.sawtooth(), symmetric=True, base_spring=False),
+        Mechanism(left=generators.wave(), right=generators.detent(), side_thickness_mm=1.5),
+    ],
+    ids=["bump", "sawtooth-double-no-base", "wave-detent"],
+)
+def test_mechanism_forces_track_the_exact_model_of_the_true_cut(mechanism, sampler):
+    source = make_source("mechanism", mechanism=mechanism, seed=4, cut=1, cycles=1, speed_mm_s=10.0)
     truth = source.truth()
     true_mech = Mechanism.from_dict(truth["mechanism"])
     d, conservative, friction = mechanism_tables(true_mech, truth["friction"], 0.05)
     data = sampler(source, 0.0, source.cycle_start_s(1), rate_sps=500.0)
-    force = _tare(data)
-    disp = data["disp_mm"] - truth["mount_offset_mm"]  # align zero, as a comparison does
-    press, release = _press_release(data)
+    force = _tare(data)  # the stock calibration, tared on the lead-in
+    disp = np.array([source.displacement_mm(t) for t in data["time_s"]])  # the pot is tested apart
+    press, release = _press_release({"disp_mm": disp, "time_s": data["time_s"]})
     inside = (disp > 0.3) & (disp < 9.7)
     forward = np.interp(disp, d, conservative + friction)
     reverse = np.interp(disp, d, conservative - friction)
-    # allowed: friction variation along the stroke (5 % SD), guide friction, noise, pot error
-    allowance = 3 * 0.05 * friction.max() + truth["guide_friction_n"] + 0.02
+    # allowed: friction variation along the stroke (5 % SD), guide friction, sensor noise and drift
+    allowance = 2 * 0.05 * np.sqrt(np.mean(friction**2)) + truth["guide_friction_n"] + 0.01
     press_err = (force - forward)[press & inside]
     release_err = (force - reverse)[release & inside]
     assert np.sqrt(np.mean(press_err**2)) < allowance
     assert np.sqrt(np.mean(release_err**2)) < allowance
+    # the effects are really there: the measured curve is not the model's to within the noise
+    assert np.sqrt(np.mean(press_err**2)) > 0.005
     # and it is a loop: press above release by about twice the friction
     near = np.abs(disp - 5.0) < 0.1
     gap = force[press & near].mean() - force[release & near].mean()
