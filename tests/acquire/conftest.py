@@ -1,6 +1,13 @@
-"""Every acquire test gets its own station config file."""
+"""Acquire tests: their own station config file, and the virtual-rig helpers of tests/fake_rig."""
+
+import sys
+from pathlib import Path
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fake_rig"))
+
+from fake_rig import rig_factory, sim_factory  # noqa: E402,F401  (pytest fixtures)
 
 
 @pytest.fixture(autouse=True)

@@ -1,0 +1,128 @@
+"""Acquisition against the virtual rig (real firmware, real pty): nothing lost or invented."""
+
+from __future__ import annotations
+
+import collections
+
+import numpy as np
+import pytest
+from fake_rig import ConstantBench, SineBench
+
+from station.acquire.acquisition import AcquisitionSettings, measure_tare, start_run
+from station.acquire.calibration import Calibration
+from station.acquire.client import RigClient
+from station.acquire.transport import open_transport
+from station.errors import CalibrationError
+from station.storage import load_run
+
+
+def record(rig, runs_dir, **settings):
+    client = RigClient(open_transport(rig.path))
+    try:
+        client.identify()
+        acq = start_run(client, runs_dir, sample="s", calibration=Calibration(),
+                        settings=AcquisitionSettings(**settings), durable=False)
+        result = acq.wait(timeout=30)
+        assert result is not None, "the acquisition did not end"
+    finally:
+        client.close()
+    ledger = rig.stop().to_json_dict()
+    return result, load_run(result.path), ledger
+
+
+def keys(data, with_seq=True):
+    cols = ["raw_force", "raw_displacement", "raw_supply", "contact"]
+    if with_seq:
+        cols = ["seq"] + cols
+    return [tuple(int(v) for v in row) for row in data[cols].itertuples(index=False)]
+
+
+def ledger_keys(ledger, fate="delivered", with_seq=True):
+    out = []
+    for f in ledger["frames"]:
+        if f["fate"] == fate:
+            k = (f["a0"], f["a1"], f["a2"], f["contact"])
+            out.append(((f["seq"],) + k) if with_seq else k)
+    return out
+
+
+def test_faults_every_delivered_sample_stored_once_missing_exact(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(), faults="drop=0.02,corrupt=0.02,garbage=0.01", seed=5)
+    result, run, ledger = record(rig, tmp_path, duration_s=2.0)
+    stored = keys(run.data)
+    assert len(stored) == len(set(stored)), "a sample was stored twice"
+    assert sorted(stored) == sorted(ledger_keys(ledger)), "stored samples differ from those delivered"
+    lost = sum(1 for f in ledger["frames"] if f["fate"] != "delivered")
+    assert lost > 0 and run.meta["wire"]["missing"] == lost
+    assert run.meta["wire"]["corrupt"] > 0 and ledger["injected"]["corrupt"] > 0
+    assert np.all(np.diff(run.data["seq"]) >= 1)
+    assert run.meta["status"] == "ok" and "duration" in run.meta["status_reason"]
+
+
+def test_reset_mid_run_continues_the_same_run(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(), faults="reset_at=1.0s", time_scale=2.0)
+    result, run, ledger = record(rig, tmp_path, duration_s=2.5)
+    assert ledger["boots"] == 2 and run.meta["wire"]["resets"] == 1
+    assert collections.Counter(keys(run.data, with_seq=False)) == collections.Counter(
+        ledger_keys(ledger, with_seq=False))
+    assert np.all(np.diff(run.data["seq"]) >= 1) and np.all(np.diff(run.data["time_s"]) >= 0)
+    assert "reset" in run.events["kind"].tolist()
+
+
+def test_disconnect_mid_run_reconnects_and_records_the_gap(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(), faults="disconnect_at=1.0s,down_s=0.5")
+    result, run, ledger = record(rig, tmp_path, duration_s=2.5)
+    assert result.status == "ok", result.reason
+    assert ledger["injected"]["disconnect"] == 1
+    kinds = run.events["kind"].tolist()
+    assert "disconnect" in kinds and "reconnect" in kinds
+    assert run.meta["wire"]["reconnects"] == 1
+    assert set(keys(run.data, with_seq=False)) <= set(ledger_keys(ledger, with_seq=False))
+    gap = np.max(np.diff(run.data["time_s"]))
+    assert gap >= 0.4  # the time without the rig shows in the run clock
+    assert len(run.data) == len(set(keys(run.data)))
+
+
+def test_cycles_stop_condition_and_segmentation(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(freq_hz=2.0), time_scale=2.0)
+    result, run, _ = record(rig, tmp_path, cycles=2)
+    assert result.status == "ok" and result.cycles == 2 and run.meta["cycles"] == 2
+    d = run.data
+    assert {1, -1} <= set(d["direction"].unique())
+    assert d["stroke"].max() >= 4
+
+
+def test_snapshot_and_display_callback_never_block_storage(rig_factory, tmp_path):
+    rig = rig_factory(SineBench())
+    seen = []
+
+    def broken_display(rows):
+        seen.append(len(rows))
+        raise RuntimeError("the display fell over")
+
+    client = RigClient(open_transport(rig.path))
+    try:
+        client.identify()
+        acq = start_run(client, tmp_path, sample="s", calibration=Calibration(),
+                        settings=AcquisitionSettings(duration_s=1.0), on_rows=broken_display)
+        snaps = []
+        while acq.wait(timeout=0.1) is None:
+            snaps.append(acq.snapshot())
+        result = acq.result
+    finally:
+        client.close()
+    run = load_run(result.path)
+    assert sum(seen) == len(run.data) == result.n_samples
+    assert snaps and snaps[-1].n_samples > 0 and len(snaps[-1].disp_mm_history) > 0
+
+
+def test_tare_from_a_quiet_window_and_refused_when_not_quiet(rig_factory):
+    rig = rig_factory(ConstantBench(volts=(2.45, 2.5, 5.0, 0.0)))
+    with RigClient(open_transport(rig.path)) as client:
+        cal, info = measure_tare(client, Calibration(), window_s=0.3)
+        assert info.offset_n == pytest.approx(4.9 * 0.05, abs=0.01)
+        assert cal.tare_n == info.offset_n
+    noisy = rig_factory(SineBench(amplitude_v=0.5))
+    with RigClient(open_transport(noisy.path)) as client:
+        with pytest.raises(CalibrationError, match="not quiet"):
+            measure_tare(client, Calibration(), window_s=0.3)
