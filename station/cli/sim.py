@@ -30,7 +30,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ledger", metavar="FILE", help="on exit, write every frame sent and every fault injected (JSON)")
     parser.add_argument("--time-scale", type=float, default=1.0, metavar="X",
                         help="run the rig's clock X times faster than the wall clock (default 1)")
-    parser.add_argument("--speed", type=float, default=5.0, metavar="MM_S", help="probe speed (default 5 mm/s)")
+    parser.add_argument("--speed", type=float, default=None, metavar="MM_S",
+                        help="probe speed (default per rig: mechanism 5, side spring 2, base spring 4 mm/s)")
     parser.add_argument("--dwell", type=float, default=0.3, metavar="S", help="dwell at each end (default 0.3 s)")
     parser.add_argument("--cycles", type=int, default=None, metavar="N", help="stop pressing after N cycles")
     try:
@@ -50,9 +51,16 @@ def _build_source(args: argparse.Namespace):
         mechanism = mechanism_from_args(args, load_left_profile(args.profile, args))
     elif args.rig == "mechanism" and getattr(args, "right", None):
         raise UsageError("--right needs --profile (the left profile)")
+    variant = {}  # the spring under test on the spring rigs: --side-thickness, --base-width/--base-thickness
+    if args.rig == "side-spring":
+        variant = {"side_thickness_mm": getattr(args, "side_thickness", None)}
+    elif args.rig == "base-spring":
+        variant = {"base_width_mm": getattr(args, "base_width", None),
+                   "base_thickness_mm": getattr(args, "base_thickness", None)}
     return physics.make_source(
         rig=args.rig, mechanism=mechanism, seed=args.seed, cut=args.cut,
         speed_mm_s=args.speed, dwell_s=args.dwell, cycles=args.cycles,
+        **{k: v for k, v in variant.items() if v is not None},
     )
 
 
