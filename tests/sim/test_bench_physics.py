@@ -10,10 +10,8 @@ import numpy as np
 import pytest
 
 from station.errors import SimulationError
-from station.model import springs
+from station.model import generators, springs
 from station.model.mechanism import Mechanism
-from station.model import generators
-from station.sim import mechanics
 from station.sim.mechanics import CutTruth
 from station.sim.physics import make_source, mechanism_tables
 from station.sim.sensors import force_to_volts, volts_to_force
