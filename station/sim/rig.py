@@ -346,7 +346,7 @@ class Machine:
         self.faults.ledger.boot()
         self.chip.power_on_reset()
         self._boot_s = self.clock.now_s()
-        modules = hostmods.load_modules(self)
+        modules = hostmods.load_modules(self, self.firmware_dir)
         self._booting = True
         self._data_enabled = False
         try:

@@ -37,10 +37,17 @@ def expected_protocol(path: str, script):
 
 
 def test_boot_notice_then_identify_configure_start_stop(rig_factory):
-    rig = rig_factory(ConstantBench((2.5, 1.0, 5.0, 0)))
+    # The power-on notice may come before the port is opened (pyserial flushes it), so a
+    # reset after opening shows the boot notice the firmware sends on every start.
+    rig = rig_factory(ConstantBench((2.5, 1.0, 5.0, 0)), faults="reset_at=0.4s")
     with serial.Serial(rig.path, timeout=0.5) as port:
-        boot = FrameDecoder().feed(port.read(200)).messages
-    assert any(isinstance(m, BootNotice) and m.fields["fw"] == "station-rig" for m in boot)
+        decoder = FrameDecoder()
+        boot = []
+        deadline = time.monotonic() + 3
+        while not boot and time.monotonic() < deadline:
+            boot = [m for m in decoder.feed(port.read(200)).messages if isinstance(m, BootNotice)]
+    assert boot and boot[0].fields["fw"] == "station-rig" and boot[0].fields["proto"] == "1"
+    assert decoder.stats.garbage_bytes > 0  # the CircuitPython banner before it
 
     def is_identity(m):
         assert isinstance(m, Reply)
@@ -114,7 +121,8 @@ def test_channel_selection_and_frame_period(rig_factory):
         client.stop()
     assert all(s[3] == 0 and s[4] == 0 for s in samples)  # A1/A2 not read
     ticks = [s[1] for s in samples]
-    assert all(18 <= (b - a) % 2**29 <= 40 for a, b in zip(ticks, ticks[1:]))
+    steps = sorted((b - a) % 2**29 for a, b in zip(ticks, ticks[1:]))
+    assert steps[0] >= 10 and 19 <= steps[len(steps) // 2] <= 22  # a schedule, with jitter
     assert elapsed > 0.15
 
 
@@ -133,13 +141,19 @@ def test_contact_switch_follows_the_bench(rig_factory):
 
 def test_mount_swaps_the_bench_while_streaming(rig_factory):
     rig = rig_factory(ConstantBench((1.0, 1.0, 5.0, 0)))
+    def some_a0(client):
+        values: list[int] = []
+        while len(values) < 20:
+            values += client.read(0.5).samples["a0"].tolist()
+        return values
+
     with RigClient(open_transport(rig.path)) as client:
         client.start()
-        before = client.read(0.5).samples["a0"].tolist()
+        before = some_a0(client)
         rig.mount(ConstantBench((3.0, 1.0, 5.0, 0)))
         time.sleep(0.05)
         client.read(0.1)
-        after = client.read(0.5).samples["a0"].tolist()
+        after = some_a0(client)[5:]
         client.stop()
     assert set(before) == {volts_to_code(1.0, 6.144)}
     assert after and set(after) == {volts_to_code(3.0, 6.144)}

@@ -11,7 +11,6 @@ firmware file with an ``__import__`` that serves these modules (and the firmware
 from __future__ import annotations
 
 import builtins
-import importlib
 import types
 from pathlib import Path
 from typing import Any, Callable
@@ -22,12 +21,13 @@ FIRMWARE_DIR = HERE.parent.parent / "firmware"
 #: the modules provided here, in load order (board needs busio)
 HOST_MODULES = ("micropython", "gc", "time", "supervisor", "busio", "digitalio", "board", "usb_cdc")
 
-#: firmware-side modules that live next to code.py on the CIRCUITPY drive
-FIRMWARE_MODULES = {"protocol": "station.firmware.protocol"}
+#: firmware modules that live next to code.py on the CIRCUITPY drive
+FIRMWARE_MODULES = ("protocol",)
 
 
-def load_modules(machine: Any) -> dict[str, types.ModuleType]:
-    """Fresh host modules bound to ``machine`` (see station.sim.rig.Machine)."""
+def load_modules(machine: Any, firmware_dir: Path = FIRMWARE_DIR) -> dict[str, types.ModuleType]:
+    """Fresh host modules bound to ``machine`` (see station.sim.rig.Machine), and the
+    firmware's own modules loaded from ``firmware_dir`` as the board would."""
     modules: dict[str, types.ModuleType] = {}
     for name in HOST_MODULES:
         path = HERE / f"{name}.py"
@@ -37,8 +37,12 @@ def load_modules(machine: Any) -> dict[str, types.ModuleType]:
         module._modules = modules  # type: ignore[attr-defined]
         exec(compile(path.read_text(), str(path), "exec"), module.__dict__)
         modules[name] = module
-    for name, dotted in FIRMWARE_MODULES.items():
-        modules[name] = importlib.import_module(dotted)
+    for name in FIRMWARE_MODULES:
+        path = Path(firmware_dir) / f"{name}.py"
+        module = types.ModuleType(name)
+        module.__file__ = str(path)
+        exec(compile(path.read_text(), str(path), "exec"), module.__dict__)
+        modules[name] = module
     return modules
 
 

@@ -1,0 +1,73 @@
+"""`station firmware install` onto a temporary fake CIRCUITPY folder."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from station.cli import main
+from station.firmware.install import DRIVE_BYTES, plan_install
+
+
+@pytest.fixture
+def drive(tmp_path) -> Path:
+    root = tmp_path / "CIRCUITPY"
+    root.mkdir()
+    (root / "boot_out.txt").write_text("Adafruit CircuitPython 9.2.1 on 2024-11-20; Adafruit Trinket M0 with samd21e18\n")
+    return root
+
+
+def test_dry_run_lists_files_and_sizes_and_copies_nothing(drive, capsys):
+    assert main(["firmware", "install", str(drive), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    for dest in ("boot.py", "code.py", "protocol.py", "lib/adafruit_ads1x15/ads1x15.py",
+                 "lib/adafruit_bus_device/i2c_device.py"):
+        assert dest in out
+    assert "install.py" not in out  # host-only, never copied
+    assert "dry run" in out
+    assert sorted(p.name for p in drive.iterdir()) == ["boot_out.txt"]
+
+
+def test_install_copies_the_exact_files_and_fits_the_drive(drive, capsys):
+    assert main(["firmware", "install", str(drive)]) == 0
+    plan = plan_install()
+    for item in plan.files:
+        assert (drive / item.dest).read_bytes() == item.source.read_bytes()
+    copied = sum(p.stat().st_size for p in drive.rglob("*.py"))
+    assert copied == plan.total_bytes < DRIVE_BYTES
+    assert not (drive / "install.py").exists() and not (drive / "__init__.py").exists()
+    # a second install finds everything up to date
+    assert main(["firmware", "install", str(drive)]) == 0
+    assert "installed 0 file(s)" in capsys.readouterr().out
+
+
+def test_installed_firmware_runs_in_the_virtual_rig(drive):
+    """What lands on the drive is the firmware the virtual rig runs, and it runs from there."""
+    from station.acquire.client import RigClient
+    from station.acquire.transport import open_transport
+    from station.sim.rig import VirtualRig
+
+    assert main(["firmware", "install", str(drive)]) == 0
+    rig = VirtualRig(firmware_dir=drive)
+    rig.start()
+    try:
+        with RigClient(open_transport(rig.path)) as client:
+            assert client.identify().firmware == "station-rig"
+    finally:
+        rig.stop()
+
+
+def test_a_folder_without_boot_out_is_refused_unless_forced(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "station", "firmware", "install", str(tmp_path), "--dry-run"],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and "boot_out.txt" in result.stderr
+    assert main(["firmware", "install", str(tmp_path), "--force", "--dry-run"]) == 0
+
+
+def test_a_missing_folder_is_a_one_line_error(tmp_path, capsys):
+    assert main(["firmware", "install", str(tmp_path / "nope")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
