@@ -27,7 +27,8 @@ SEQ_MASK = const(0x1FFFFFFF)
 ERROR_HOLDOFF_MS = const(250)  # at most 4 error frames per second per kind
 ADC_RETRY_MS = const(1000)
 RX_LIMIT = const(512)
-SENSOR_RAIL_V = 4.95  # the force sensor's 0-5 V output at its end of range
+SENSOR_HIGH_V = 4.95  # the force sensor's 0-5 V output at either end of its range
+SENSOR_LOW_V = 0.05
 CONTACT_PIN = board.D3
 
 _GAINS = {"2/3": 2 / 3, "1": 1, "2": 2, "4": 4, "8": 8, "16": 16}
@@ -70,7 +71,8 @@ class Rig:
         self.last_error_ms = {}
         self.last_adc_try = 0
         self.boot_ms = supervisor.ticks_ms()
-        self.sat_code = 32767
+        self.sat_high = 32767
+        self.sat_low = -32768
         self.open_contact()
         self.open_adc()
 
@@ -99,8 +101,9 @@ class Rig:
 
     def update_thresholds(self):
         full_scale = wire.GAIN_FULL_SCALE_V[wire.GAIN_NAMES.index(self.gain)]
-        code = int(SENSOR_RAIL_V / full_scale * 32768)
-        self.sat_code = code if code < 32767 else 32767
+        code = int(SENSOR_HIGH_V / full_scale * 32768)
+        self.sat_high = code if code < 32767 else 32767
+        self.sat_low = int(SENSOR_LOW_V / full_scale * 32768)
 
     # -- frames out ---------------------------------------------------------------------
     def send_text(self, frame_type, text):
@@ -300,7 +303,7 @@ class Rig:
             return
         if self.contact_enabled and not self.contact.value:
             flags |= wire.FLAG_CONTACT
-        if a0 >= self.sat_code or a0 <= -32768:
+        if a0 >= self.sat_high or a0 <= self.sat_low:
             if not self.saturated:
                 self.saturated = True
                 self.sat_events += 1
