@@ -71,6 +71,8 @@ class StationApp(App[None]):
         self.runner = None
         """The running :class:`~station.workflow.runner.BatchRunner`, once a batch starts."""
         self.last_report: Path | None = None
+        self.report_wanted = False
+        """Set by the Batch screen when the technician asks for the report at the end."""
         self._start = start
         self._connect = connect
 
@@ -82,6 +84,18 @@ class StationApp(App[None]):
         self.switch_mode(self._start)
         if self._connect:
             self.open_rig(None)
+        self.set_interval(0.5, self._watch_rig)
+
+    def _watch_rig(self) -> None:
+        """Say so on every screen when the rig stops answering (cable pulled, reset)."""
+        lost = self.bench.lost_reason
+        if lost and getattr(self, "_rig_cls", "") == "-connected":
+            self.set_rig_text("Rig: connection lost · reconnect it on the Rig screen (1)", "-lost")
+            self.notify(
+                f"{lost}. Everything recorded so far is stored. Plug the rig back in, then "
+                "press Enter on its port on the Rig screen (1).",
+                title="Rig disconnected", severity="error", timeout=15,
+            )
 
     def on_unmount(self) -> None:
         self.bench.close()

@@ -137,6 +137,11 @@ class Bench:
         return self.port or "no port"
 
     @property
+    def lost_reason(self) -> str | None:
+        """Why the connection was lost (None while connected or never connected)."""
+        return self._lost if self._client is not None else None
+
+    @property
     def connected(self) -> bool:
         return self._client is not None and self._lost is None
 
@@ -174,12 +179,13 @@ class Bench:
         except BaseException:
             transport.close()
             raise
+        calibration = self._load_calibration()
         with self._lock:
             self.port = port
-            self._client = client
+            self._calibration = calibration
             self._identity = identity
             self._lost = None
-            self._calibration = self._load_calibration()
+            self._client = client
         self._start_monitor()
         return self.identity_line()
 
@@ -312,7 +318,7 @@ class Bench:
 
     # -- snapshots ----------------------------------------------------------------------------
     def readout(self) -> Readout:
-        if self._client is None:
+        if self._client is None or self._calibration is None:
             return Readout()
         with self._ring_lock:
             last = self._ring[-1] if self._ring else None

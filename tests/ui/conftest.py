@@ -23,3 +23,21 @@ def offline_app(tmp_path):
         return StationApp(bench, plan=plan or demo_plan(), start=start, connect=False)
 
     return make
+
+
+@pytest.fixture
+def quick_pilot(monkeypatch):
+    """Pilot waits after each key until the process is idle (at most 1 s). With the virtual
+    rig's firmware running in this process the process is never idle, so every key would
+    cost the full second: bound that wait at a few event-loop ticks instead."""
+    import textual._wait
+    import textual.app
+    import textual.pilot
+
+    original = textual._wait.wait_for_idle
+
+    async def brief_idle(min_sleep: float = 0.0, max_sleep: float = 1) -> None:
+        await original(min_sleep, min(max_sleep, 0.02))
+
+    monkeypatch.setattr(textual.pilot, "wait_for_idle", brief_idle)
+    monkeypatch.setattr(textual.app, "wait_for_idle", brief_idle)

@@ -223,8 +223,8 @@ class BatchScreen(StationScreen):
             runner.accept()
             self.refresh_view()
         elif runner.phase is Phase.DONE:
+            self.app.report_wanted = True
             self.app.switch_mode("report")
-            self.app.screen.action_generate()
 
     def action_retake(self) -> None:
         if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:

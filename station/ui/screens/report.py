@@ -24,11 +24,19 @@ class ReportScreen(StationScreen):
 
     def on_mount(self) -> None:
         self.refresh_text()
+        self._generate_if_wanted()
 
     def on_screen_resume(self) -> None:
         super().on_screen_resume()
         if self.is_mounted:
             self.refresh_text()
+            self._generate_if_wanted()
+
+    def _generate_if_wanted(self) -> None:
+        """The Batch screen's Enter at the end of a batch asks for the report."""
+        if self.app.report_wanted:
+            self.app.report_wanted = False
+            self.action_generate()
 
     def _batch_dir(self) -> Path | None:
         runner = self.app.runner

@@ -1,0 +1,161 @@
+"""The bench flows, driven by Pilot against the virtual rig (the real firmware on a pty).
+
+The rig clock runs three times faster than the wall and the virtual hand is brisk, so a cut
+takes about a second; everything else is the real app, the real files.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import pytest
+
+from station.storage.reader import load_run
+from station.ui.app import StationApp
+from station.workflow.bench import Bench
+from station.workflow.demo import demo_plan
+from station.workflow.runner import Phase
+from station.workflow.virtual import HEADLESS_PACE, VirtualBench
+
+
+def _app(runs_dir, *, plan=None, start="batch", faults=None) -> StationApp:
+    virtual = VirtualBench(seed=1, time_scale=3.0, pace=HEADLESS_PACE, faults=faults)
+    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [])
+    return StationApp(bench, plan=plan, start=start)
+
+
+def _one_profile(cuts=3, cycles=1, name="flow"):
+    plan = demo_plan(cuts=cuts, cycles=cycles, name=name)
+    return plan.with_changes(profiles=plan.profiles[:1])
+
+
+async def _until(pilot, condition, timeout_s=15.0, what="condition"):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        await pilot.pause(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _messages(app) -> list[str]:
+    return [n.message for n in app._notifications]
+
+
+def test_connect_and_tare(tmp_path, quick_pilot):
+    asyncio.run(_test_connect_and_tare(tmp_path))
+
+
+async def _test_connect_and_tare(tmp_path):
+    app = _app(tmp_path / "runs", plan=_one_profile(), start="rig")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await _until(pilot, lambda: app.bench.readout().rate_sps > 0, what="a sample rate")
+        assert "station-rig" in str(app.screen.query_one("#identity").render())
+        await pilot.press("t")
+        await _until(pilot, lambda: any("Force zeroed" in m for m in _messages(app)), what="tare")
+    assert not app.bench.connected  # the app closed the rig on unmount
+
+
+def test_one_profile_batch_with_retake_flag_and_report(tmp_path, quick_pilot):
+    asyncio.run(_test_one_profile_batch_with_retake_flag_and_report(tmp_path))
+
+
+async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
+    runs = tmp_path / "runs"
+    app = _app(runs, plan=_one_profile())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        prompt = lambda: str(app.screen.query_one("#prompt").render())  # noqa: E731
+        assert "Mount profile A (bumps), cut 1 of 3" in prompt()
+
+        await pilot.press("enter")  # tare + record cut 1
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 recorded")
+        assert "Enter accepts" in prompt()
+        await pilot.press("r")  # retake cut 1
+        assert app.runner.phase is Phase.TARE
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 retaken")
+        await pilot.press("enter")  # accept
+        assert "cut 2 of 3" in prompt()
+
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 2 recorded")
+        await pilot.press("f")
+        await pilot.pause(0.1)
+        app.screen.query_one("#text").value = "burr on edge"
+        await pilot.press("enter")  # the note dialog
+        await pilot.pause()
+        assert "cut 3 of 3" in prompt()
+
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 3 recorded")
+        await pilot.press("enter")
+        assert app.runner.finished and "finished" in prompt()
+        await pilot.press("enter")  # write the report
+        await _until(pilot, lambda: app.last_report is not None, timeout_s=30, what="the report")
+        assert app.last_report.exists()
+        assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
+
+    batch = runs / "flow"
+    kept = sorted(batch.glob("*.h5"))
+    assert len(kept) == 3
+    assert len(list((batch / "retaken").glob("*.h5"))) == 1
+    runs_ = [load_run(p) for p in kept]
+    assert all(r.status == "ok" for r in runs_)
+    assert [int(r.meta["cut"]) for r in runs_] == [1, 2, 3]
+    flagged = [r for r in runs_ if r.meta.get("flagged")]
+    assert len(flagged) == 1 and flagged[0].meta["note"] == "burr on edge"
+    assert all(len(r.data) > 50 and r.data["disp_mm"].max() > 5 for r in runs_)
+
+
+def test_resume_after_a_crash(tmp_path, quick_pilot):
+    asyncio.run(_test_resume_after_a_crash(tmp_path))
+
+
+async def _test_resume_after_a_crash(tmp_path):
+    runs = tmp_path / "runs"
+    plan = _one_profile(name="crashy")
+    app = _app(runs, plan=plan)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 recorded")
+        await pilot.press("enter")
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 2 recorded")
+    # The app is gone before cut 2 was reviewed; only the files remain.
+
+    again = _app(runs, plan=plan)
+    async with again.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: again.bench.connected, what="the rig to connect")
+        prompt = lambda: str(again.screen.query_one("#prompt").render())  # noqa: E731
+        assert "started before" in prompt()
+        await pilot.press("enter")  # resume
+        assert again.runner.phase is Phase.REVIEW and again.runner.step.cut == 2
+        await pilot.press("enter")  # accept cut 2
+        assert "cut 3 of 3" in prompt()
+        assert again.runner.progress == (2, 3)
+
+
+def test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path, quick_pilot):
+    asyncio.run(_test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path))
+
+
+async def _test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path):
+    runs = tmp_path / "runs"
+    app = _app(runs, plan=_one_profile(cycles=3, name="unplug"), faults="disconnect_at=3s,down_s=60")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("enter")
+        await _until(
+            pilot, lambda: any("disconnected" in m for m in _messages(app)), timeout_s=20,
+            what="the disconnect notification",
+        )
+        assert app.runner.phase is Phase.REVIEW  # the partial run is there to look at
+        assert not any("Traceback" in m for m in _messages(app))
+    (path,) = (runs / "unplug").glob("*.h5")
+    run = load_run(path)
+    assert run.status == "aborted" and "disconnected" in run.meta["status_reason"]
+    assert len(run.data) > 0
