@@ -50,7 +50,9 @@ def run(args: argparse.Namespace) -> int:
     if run_.spring:
         print(f"{'spring':16} " + ", ".join(f"{k}={v}" for k, v in run_.spring.items()))
     if run_.mechanism is not None:
-        print(f"{'mechanism':16} {getattr(run_.mechanism, 'label', lambda: '')() if callable(getattr(run_.mechanism, 'label', None)) else run_.mechanism.__class__.__name__}")
+        m = run_.mechanism
+        print(f"{'mechanism':16} {m.label} ({m.sides}, base spring {'on' if m.base_spring else 'off'}, "
+              f"side T {m.side_thickness_mm} mm, travel {m.travel_mm} mm)")
     if len(run_.events):
         for ev in run_.events.itertuples():
             print(f"{'event':16} {ev.kind}: {ev.detail}")
