@@ -1,7 +1,7 @@
 import importlib
 import sys
 
-NAMES = ("estimator", "decode", "compare", "report")
+NAMES = ("estimator", "decode", "compare", "report", "rig")
 
 
 def main(argv: list[str]) -> int:
