@@ -463,6 +463,10 @@ class VirtualRig:
         """The device path (a symlink to the current pty; stable across disconnects)."""
         return str(self.link.link_path)
 
+    def now_s(self) -> float:
+        """The rig's clock: seconds since it was created (what ``t0_s`` of a source means)."""
+        return self.clock.now_s()
+
     @property
     def console(self) -> list[str]:
         """What the firmware printed on its console (the REPL channel), most recent last."""
