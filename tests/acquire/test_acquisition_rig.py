@@ -126,3 +126,39 @@ def test_tare_from_a_quiet_window_and_refused_when_not_quiet(rig_factory):
     with RigClient(open_transport(noisy.path)) as client:
         with pytest.raises(CalibrationError, match="not quiet"):
             measure_tare(client, Calibration(), window_s=0.3)
+
+
+def test_full_disk_stops_the_run_with_a_reason_and_keeps_the_data(rig_factory, tmp_path):
+    import os
+    import shutil
+    import subprocess
+
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)]).returncode:
+        pytest.skip("needs root to mount a small tmpfs")
+    try:
+        rig = rig_factory(SineBench())
+        client = RigClient(open_transport(rig.path))
+        client.identify()
+        # Pretend the disk is nearly full: the reserve is all but ~100 kB of the free space.
+        reserve = shutil.disk_usage(disk).free - 100_000
+        with open(disk / "ballast", "wb") as fh:  # and make it really fill up meanwhile
+            fh.write(b"\0" * 1024)
+        acq = start_run(client, disk, sample="s", calibration=Calibration(), durable=False,
+                        settings=AcquisitionSettings(duration_s=60), min_free_bytes=reserve)
+        with open(disk / "ballast", "ab") as fh:
+            for _ in range(20):
+                if acq.wait(timeout=0.2) is not None:
+                    break
+                fh.write(b"\1" * 10_000)
+                fh.flush()
+        result = acq.wait(timeout=20)
+        client.close()
+        assert result is not None and result.status == "failed"
+        assert "disk full" in result.reason
+        run = load_run(result.path)
+        assert run.meta["status"] == "failed" and "disk full" in run.meta["status_reason"]
+        assert len(run.data) > 0 and np.all(np.diff(run.data["seq"]) == 1)
+    finally:
+        subprocess.run(["umount", "-l", str(disk)])
