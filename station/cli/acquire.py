@@ -1,6 +1,8 @@
 """``station acquire``: record one run from the rig, headless.
 
 Prints a progress line on stderr while recording and the run file's path LAST on stdout.
+With ``--tare`` the force is zeroed from a quiet window first (the slider must be at rest;
+otherwise the command stops with the numbers, before any run is created).
 Without ``--cycles`` or ``--duration`` it records until Ctrl-C (the run is then ``ok``);
 Ctrl-C before a given stop condition is reached, or SIGTERM, ends it ``aborted``. Whatever
 ends the run, the samples received are in the file.
@@ -35,7 +37,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     stop.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
     parser.add_argument("--rate", type=int, metavar="SPS", help="ADC data rate (8, 16, 32, 64, 128, 250, 475, 860)")
     parser.add_argument("--runs-dir", help="runs folder (default: from the station config)")
-    parser.add_argument("--no-tare", dest="tare", action="store_false", help="do not tare before recording")
+    parser.add_argument("--tare", action="store_true",
+                        help="tare from a quiet window before recording (refused if the force is not quiet)")
     parser.add_argument("--tare-window", type=float, default=0.5, metavar="S", help="tare window (default 0.5 s)")
     parser.add_argument("--min-free-mb", type=float, default=16.0, metavar="MB",
                         help="stop the run when the disk has less free space (default 16 MB)")

@@ -19,7 +19,7 @@ def acquire(*args, timeout=60):
 def test_sim_plus_acquire_gives_the_documented_layout(sim_factory, tmp_path):
     sim = sim_factory("--speed", "20", rig="side-spring", seed=2)
     done = acquire("--port", sim.path, "--sample", "S-1", "--cut", "2", "--batch", "springs",
-                   "--spring", "side:1.2", "--cycles", "1", "--runs-dir", str(tmp_path / "runs"))
+                   "--spring", "side:1.2", "--cycles", "1", "--tare", "--runs-dir", str(tmp_path / "runs"))
     assert done.returncode == 0, done.stderr
     path = done.stdout.strip().splitlines()[-1]
     assert path.endswith(".h5") and "/springs/S-1_cut2_" in path
@@ -47,7 +47,7 @@ def test_sim_plus_acquire_gives_the_documented_layout(sim_factory, tmp_path):
 
 def test_unwritable_runs_folder_is_one_line_error(sim_factory, unwritable):
     sim = sim_factory(rig="side-spring")
-    done = acquire("--port", sim.path, "--sample", "x", "--no-tare", "--duration", "1",
+    done = acquire("--port", sim.path, "--sample", "x", "--duration", "1",
                    "--runs-dir", str(unwritable))
     assert done.returncode == 2
     assert done.stderr.strip().count("\n") == 0 and "Traceback" not in done.stderr
@@ -82,3 +82,19 @@ def unwritable(tmp_path):
         target.chmod(0o555)
         yield target
         target.chmod(0o755)
+
+
+def test_sim_with_faults_every_delivered_sample_in_the_run(sim_factory, tmp_path):
+    sim = sim_factory("--speed", "20", rig="side-spring", seed=4, faults="drop=0.01,corrupt=0.01,garbage=0.005")
+    done = acquire("--port", sim.path, "--sample", "f", "--duration", "2", "--runs-dir", str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    ledger = sim.stop()
+    run = load_run(done.stdout.strip().splitlines()[-1])
+    cols = ["seq", "raw_force", "raw_displacement", "raw_supply", "contact"]
+    stored = [tuple(int(v) for v in r) for r in run.data[cols].itertuples(index=False)]
+    delivered = [(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"]) for f in ledger["frames"]
+                 if f["fate"] == "delivered"]
+    assert sorted(stored) == sorted(delivered) and len(set(stored)) == len(stored)
+    lost = sum(1 for f in ledger["frames"] if f["fate"] != "delivered")
+    assert run.meta["wire"]["missing"] == lost > 0
+    assert run.meta["wire"]["corrupt"] > 0

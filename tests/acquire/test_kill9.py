@@ -56,7 +56,7 @@ class Victim:
 
 def start_victim(rig: VirtualRig, runs_dir: Path) -> Victim:
     argv = station_command("acquire", "--port", rig.path, "--sample", "kill", "--runs-dir",
-                           str(runs_dir), "--no-tare", "--rate", "250",
+                           str(runs_dir), "--rate", "250",
                            "--progress-every", "0.1")
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             env={**os.environ, "PYTHONUNBUFFERED": "1"})
