@@ -159,7 +159,13 @@ class Rig:
         while pos < end:
             status, at, length = wire.scan(rx, pos, end)
             if status == 1:
-                self.handle(rx[at + 2], str(bytes(rx[at + 4:at + length - 2]), "ascii"))
+                command = rx[at + 2]
+                try:
+                    text = str(bytes(rx[at + 4:at + length - 2]), "ascii")
+                except ValueError:  # UnicodeError: a host bug, not a reason to stop
+                    self.error("bad_frame", "command payload is not ASCII", command)
+                else:
+                    self.handle(command, text)
                 pos = at + length
             elif status == -1:
                 self.bad_frames += 1

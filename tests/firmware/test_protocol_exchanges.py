@@ -167,3 +167,24 @@ def test_a_refused_command_raises_device_error(rig_factory):
         status = client.status()
         assert status.adc == "ads1115" and status.i2c_errors == 0 and not status.streaming
         assert client.ping() < 1.0
+
+
+def test_corrupt_and_non_ascii_commands_are_counted_and_survived(rig_factory):
+    from station.firmware import protocol as wire
+
+    rig = rig_factory()
+    with serial.Serial(rig.path, timeout=0.2) as port:
+        decoder = FrameDecoder()
+        bad_crc = bytearray(encode_command("start"))
+        bad_crc[-1] ^= 0xFF
+        port.write(bytes(bad_crc))
+        non_ascii = bytearray(wire.OVERHEAD + 2)
+        non_ascii[2] = wire.T_PING
+        non_ascii[4:6] = b"\xff\xfe"
+        wire.seal(non_ascii, 2)
+        port.write(bytes(non_ascii))
+        refused = exchange(port, decoder, "ping", {"n": 1}, timeout_s=2.0)
+        # the first answer to a ping is the refusal of the non-ASCII one
+        assert isinstance(refused, ErrorNotice) and refused.code == "bad_frame"
+        status = exchange(port, decoder, "status")
+        assert status.fields["bad_frames"] == "1" and status.fields["streaming"] == "0"
