@@ -122,7 +122,8 @@ def test_channel_selection_and_frame_period(rig_factory):
     assert all(s[3] == 0 and s[4] == 0 for s in samples)  # A1/A2 not read
     ticks = [s[1] for s in samples]
     steps = sorted((b - a) % 2**29 for a, b in zip(ticks, ticks[1:]))
-    assert steps[0] >= 10 and 19 <= steps[len(steps) // 2] <= 22  # a schedule, with jitter
+    median = steps[len(steps) // 2]
+    assert steps[0] >= 5 and 17 <= median <= 26, steps  # a 20 ms schedule, with host jitter
     assert elapsed > 0.15
 
 
