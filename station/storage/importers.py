@@ -135,11 +135,36 @@ def _find(header: list[tuple[str, str | None]], wanted: str | None, candidates: 
     return None
 
 
+_NUMBER = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)([A-Za-zµμ]*)$")
+
+
 def _number(cell: str, decimal_comma: bool) -> float:
+    """A numeric cell; a unit glued to the number (``1.25N``) is tolerated."""
     text = cell.strip().strip('"').replace(" ", "")
     if decimal_comma:
         text = text.replace(",", ".")
-    return float(text)
+    match = _NUMBER.match(text)
+    if not match:
+        return float(text)  # raises ValueError, or parses nan/inf
+    return float(match.group(1))
+
+
+def _time_s(cell: str, decimal_comma: bool) -> float:
+    """Seconds from a number or a clock time (``hh:mm:ss.ss``); NaN when unreadable."""
+    text = cell.strip().strip('"')
+    if ":" in text:
+        try:
+            parts = [float(p.replace(",", ".")) for p in text.split(":")]
+        except ValueError:
+            return math.nan
+        seconds = 0.0
+        for part in parts:
+            seconds = seconds * 60 + part
+        return seconds
+    try:
+        return _number(text, decimal_comma)
+    except ValueError:
+        return math.nan
 
 
 def _header_row(rows: list[list[str]], opts: ImportOptions) -> int:
@@ -237,7 +262,7 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
             d = _number(row[di], decimal_comma)
             fs = f_scale if f_scale is not None else _scale(row[f_unit_col], FORCE_UNITS_N, "force", "--force-unit")
             ds = d_scale if d_scale is not None else _scale(row[d_unit_col], DISP_UNITS_MM, "displacement", "--disp-unit")
-            t = _number(row[ti], decimal_comma) * t_scale if ti is not None else math.nan
+            t = _time_s(row[ti], decimal_comma) * t_scale if ti is not None and ti < len(row) else math.nan
             c = _contact(row[ci]) if ci is not None else 0
         except (ValueError, IndexError):
             skipped += 1

@@ -82,3 +82,16 @@ def test_bad_import_files_are_one_line_errors(tmp_path, text, message):
     src.write_text(text)
     with pytest.raises(ImportFormatError, match=message):
         parse_fd_csv(src)
+
+
+def test_gauge_export_with_clock_times_and_glued_units(tmp_path):
+    src = tmp_path / "gauge.csv"
+    lines = ["Model,DS2-20N", "Peak,+3.00N", "", "No.,Force,Unit,Displacement,Unit,Judge,Time"]
+    disp = [0, 1, 2, 3, 2, 1, 0]
+    for i, d in enumerate(disp):
+        lines.append(f"{i + 1},{d * 1.0:.2f}N,N,{d * 100},um,OK,00:00:{i * 0.5:05.2f}")
+    src.write_text("\n".join(lines) + "\n")
+    data = parse_fd_csv(src)
+    assert len(data.force_n) == 7 and data.force_n.max() == pytest.approx(3.0)
+    assert data.disp_mm.max() == pytest.approx(0.3)
+    assert data.time_s[-1] == pytest.approx(3.0) and data.source_format == "force-gauge"
