@@ -85,3 +85,34 @@ def generate_report(batch_dir: str | Path, out_dir: str | Path | None = None) ->
     batch_dir = Path(batch_dir)
     out = Path(out_dir) if out_dir is not None else report_dir(batch_dir)
     return build_report(batch_dir, out).html
+
+
+def review_summary(run_path: str | Path, estimate=None) -> str:
+    """One line for reviewing a fresh cut: samples, cycles, peak, status, and the fit to
+    the estimate (RMSE, share of the peak, extrema matched) when there is one."""
+    from station.errors import StationError
+    from station.model.compare import compare_samples
+    from station.storage.reader import load_run
+
+    run = load_run(run_path)
+    data = run.data
+    force = data["force_n"].to_numpy()
+    parts = [
+        f"{len(data)} samples",
+        f"{run.meta.get('cycles', '?')} cycles",
+        f"peak {float(force.max()) if len(force) else float('nan'):.2f} N",
+        run.status,
+    ]
+    if estimate is not None and len(data) > 10:
+        try:
+            cmp = compare_samples(
+                data["disp_mm"].to_numpy(), force, estimate, direction=data["direction"].to_numpy()
+            )
+        except StationError:
+            pass
+        else:
+            pm = cmp.press_metrics
+            parts.append(f"RMSE {pm.rmse_n:.2f} N ({100 * pm.rmse_rel:.0f} %)")
+            if cmp.extrema:
+                parts.append(f"peaks {cmp.extrema_matched}/{len(cmp.extrema)} match")
+    return " · ".join(parts)

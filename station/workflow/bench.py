@@ -133,7 +133,7 @@ class Bench:
     @property
     def port_label(self) -> str:
         if self.virtual is not None:
-            return f"virtual rig {self.port or ''}".strip()
+            return "virtual rig (demo)"
         return self.port or "no port"
 
     @property

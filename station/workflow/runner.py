@@ -85,6 +85,10 @@ class StepRecord:
         )
 
 
+def times_text(n: int) -> str:
+    return {1: "once", 2: "twice"}.get(n, f"{n} times")
+
+
 def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
@@ -206,7 +210,7 @@ class BatchRunner:
         return {
             Phase.MOUNT: f"Mount {where}, then press Enter.",
             Phase.TARE: f"Leave {where} at rest; press Enter to tare.",
-            Phase.RECORD: f"Press and release {where} {self.plan.cycles} times.",
+            Phase.RECORD: f"Press and release {where} {times_text(self.plan.cycles)}.",
             Phase.REVIEW: f"Review {where}: Enter accepts, r retakes, f flags with a note.",
         }[self._phase]
 

@@ -39,6 +39,15 @@ async def _until(pilot, condition, timeout_s=15.0, what="condition"):
     raise AssertionError(f"timed out waiting for {what}")
 
 
+def _reviewing(app) -> bool:
+    """The cut is recorded and the screen asks for the review (the worker has finished)."""
+    screen = app.screen
+    return (
+        app.runner is not None and app.runner.phase is Phase.REVIEW
+        and "Enter accepts" in str(screen.query_one("#prompt").render())
+    )
+
+
 def _messages(app) -> list[str]:
     return [n.message for n in app._notifications]
 
@@ -71,17 +80,17 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         assert "Mount profile A (bumps), cut 1 of 3" in prompt()
 
         await pilot.press("enter")  # tare + record cut 1
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 recorded")
+        await _until(pilot, lambda: _reviewing(app), what="cut 1 recorded")
         assert "Enter accepts" in prompt()
         await pilot.press("r")  # retake cut 1
         assert app.runner.phase is Phase.TARE
         await pilot.press("enter")
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 retaken")
+        await _until(pilot, lambda: _reviewing(app), what="cut 1 retaken")
         await pilot.press("enter")  # accept
         assert "cut 2 of 3" in prompt()
 
         await pilot.press("enter")
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 2 recorded")
+        await _until(pilot, lambda: _reviewing(app), what="cut 2 recorded")
         await pilot.press("f")
         await pilot.pause(0.1)
         app.screen.query_one("#text").value = "burr on edge"
@@ -90,7 +99,7 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         assert "cut 3 of 3" in prompt()
 
         await pilot.press("enter")
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 3 recorded")
+        await _until(pilot, lambda: _reviewing(app), what="cut 3 recorded")
         await pilot.press("enter")
         assert app.runner.finished and "finished" in prompt()
         await pilot.press("enter")  # write the report
@@ -121,10 +130,10 @@ async def _test_resume_after_a_crash(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 1 recorded")
+        await _until(pilot, lambda: _reviewing(app), what="cut 1 recorded")
         await pilot.press("enter")
         await pilot.press("enter")
-        await _until(pilot, lambda: app.runner.phase is Phase.REVIEW, what="cut 2 recorded")
+        await _until(pilot, lambda: _reviewing(app), what="cut 2 recorded")
     # The app is gone before cut 2 was reviewed; only the files remain.
 
     again = _app(runs, plan=plan)

@@ -20,9 +20,9 @@ from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot
-from station.ui.widgets.traces import fmt_reading, trace_series
+from station.ui.widgets.traces import PLOT_KEY, fmt_reading, trace_series
 from station.workflow.plan import load_plan, save_plan
-from station.workflow.runner import BatchRunner, Phase, StepStatus
+from station.workflow.runner import BatchRunner, Phase, StepStatus, times_text
 
 STATUS_MARK = {
     StepStatus.PENDING: "·",
@@ -67,6 +67,7 @@ class BatchScreen(StationScreen):
                 yield Static("", id="prompt", classes="prompt")
                 yield ProgressBar(id="progress", show_eta=False)
                 yield Static("", id="detail", classes="hint")
+                yield Static(PLOT_KEY, classes="plot-key")
                 yield FDPlot(id="plot")
 
     def on_mount(self) -> None:
@@ -95,7 +96,8 @@ class BatchScreen(StationScreen):
             progress.update(total=1, progress=0)
             return
         title.update(
-            f"{plan.name}\n{len(plan.profiles)} profiles × {plan.cuts} cuts × {plan.cycles} cycles"
+            f"{plan.name}\n{len(plan.profiles)} profile{'s' if len(plan.profiles) > 1 else ''}"
+            f" × {plan.cuts} cuts, {plan.cycles} cycles each"
         )
         runner = self.runner
         for step in plan.steps():
@@ -172,6 +174,8 @@ class BatchScreen(StationScreen):
             return self._busy
         if action in ("load", "edit"):
             return runner is None
+        if action == "save":
+            return not self._busy
         if action == "resume":
             return runner is None and bool(self._resumable())
         return True
@@ -332,12 +336,13 @@ class BatchScreen(StationScreen):
             self.app.call_from_thread(
                 self._say,
                 f"Tared ({offset:+.3f} N). Press and release {spec.label} "
-                f"{runner.plan.cycles} times…",
+                f"{times_text(runner.plan.cycles)}…",
                 True,
             )
             result = self.bench.record(runner, step, self._stop)
             runner.recorded(result.path)
-            self.app.call_from_thread(self._recorded, result)
+            summary = self._summary(result.path)
+            self.app.call_from_thread(self._recorded, result, summary)
         except BaseException:
             if runner.phase is Phase.RECORD:
                 runner.recording_failed()
@@ -354,9 +359,19 @@ class BatchScreen(StationScreen):
         self._busy = False
         self.refresh_view()
 
-    def _recorded(self, result) -> None:
+    def _summary(self, path) -> str:
+        from station.workflow.analysis import review_summary
+
+        try:
+            return review_summary(path, self._estimate)
+        except StationError as exc:
+            return f"cannot summarize this run: {exc}"
+
+    def _recorded(self, result, summary: str = "") -> None:
         self._busy = False
         self._show_trace(self.bench.trace())
+        if summary:
+            self.query_one("#detail", Static).update(summary)
         if result.status != "ok":
             self.notify(
                 f"{result.reason} The run is kept as '{result.status}'. "

@@ -8,7 +8,7 @@ from textual.widgets import Static
 
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot
-from station.ui.widgets.traces import fmt_reading, trace_series
+from station.ui.widgets.traces import PLOT_KEY, fmt_reading, trace_series
 
 
 class LiveScreen(StationScreen):
@@ -25,6 +25,7 @@ class LiveScreen(StationScreen):
 
     def compose_body(self) -> ComposeResult:
         yield Static("", id="live-state", classes="prompt")
+        yield Static(PLOT_KEY, id="live-key", classes="hint")
         yield FDPlot(id="live-plot", xlim=(-0.5, 10.5))
 
     def on_mount(self) -> None:

@@ -9,6 +9,11 @@ from station.ui.widgets.fdplot import Series
 PRESS_COLOR = "cyan"
 RELEASE_COLOR = "magenta"
 ESTIMATE_COLORS = ("orange", "green")
+#: the key to the curves (plotext's own legend box would hide the start of the stroke)
+PLOT_KEY = (
+    f"[{PRESS_COLOR}]━ press[/]  [{RELEASE_COLOR}]━ release[/]  "
+    f"[yellow]•••[/] [green]•••[/] estimate (press, release)"
+)
 
 
 def fmt_reading(value: float, unit: str) -> str:
@@ -21,23 +26,23 @@ def fmt_reading(value: float, unit: str) -> str:
 def trace_series(trace, estimate=None) -> list[Series]:
     """Measured press and release (as far as measured) and the estimate's two curves."""
     series: list[Series] = []
-    if estimate is not None:
-        series += estimate_series(estimate)
     if trace is not None and trace.samples:
         d = np.asarray(trace.disp_mm)
         f = np.asarray(trace.force_n)
         direction = np.asarray(trace.direction)
         press = np.where(direction >= 0, f, np.nan)
         release = np.where(direction < 0, f, np.nan)
-        series.append(Series(d, press, "press", PRESS_COLOR))
+        series.append(Series(d, press, "", PRESS_COLOR))
         if np.isfinite(release).any():
-            series.append(Series(d, release, "release", RELEASE_COLOR))
+            series.append(Series(d, release, "", RELEASE_COLOR))
+    if estimate is not None:
+        series += estimate_series(estimate)  # drawn last: on top of the measured curve
     return series
 
 
 def estimate_series(estimate) -> list[Series]:
     d = np.asarray(estimate.d_mm)
     return [
-        Series(d, np.asarray(estimate.forward_n), "est. press", ESTIMATE_COLORS[0], "dot"),
-        Series(d, np.asarray(estimate.reverse_n), "est. release", ESTIMATE_COLORS[1], "dot"),
+        Series(d, np.asarray(estimate.forward_n), "", ESTIMATE_COLORS[0], "dot"),
+        Series(d, np.asarray(estimate.reverse_n), "", ESTIMATE_COLORS[1], "dot"),
     ]
