@@ -274,13 +274,14 @@ class Rig:
     def status_pairs(self):
         now = supervisor.ticks_ms()
         elapsed = ticks_diff(now, self.stream_start)
-        rate_x10 = (self.sent * 10000) // elapsed if (self.streaming and elapsed > 0) else 0
+        # a float: sent * 1000 would overflow the M0's small ints after a million frames
+        rate = self.sent * 1000.0 / elapsed if (self.streaming and elapsed > 0) else 0.0
         return [("streaming", 1 if self.streaming else 0), ("sent", self.sent),
                 ("total", self.total), ("i2c_errors", self.i2c_errors),
                 ("sat_events", self.sat_events), ("bad_frames", self.bad_frames),
                 ("adc", "ads1115" if self.ads is not None else "missing"),
                 ("uptime_ms", ticks_diff(now, self.boot_ms)),
-                ("rate_sps", str(rate_x10 // 10) + "." + str(rate_x10 % 10)),
+                ("rate_sps", "%.1f" % rate),
                 ("mem_free", gc.mem_free())]
 
     # -- streaming ----------------------------------------------------------------------
@@ -319,8 +320,8 @@ class Rig:
         wire.pack_sample(self.buf, self.seq, now, a0, a1, self.a2, flags)
         self.port.write(self.buf)
         self.seq = (self.seq + 1) & SEQ_MASK
-        self.sent += 1
-        self.total += 1
+        self.sent = (self.sent + 1) & SEQ_MASK  # counters wrap like seq: no long ints here
+        self.total = (self.total + 1) & SEQ_MASK
 
     def step(self):
         if self.streaming:

@@ -81,3 +81,43 @@ def test_protocol_keeps_device_ints_small():
     assert wire.SEQ_MODULUS <= 2**29 and wire.TICKS_MODULUS == 2**29
     assert wire.MAX_PAYLOAD <= 255
     assert all(v < 2**16 for v in wire.CRC_TABLE)
+
+
+ALLOCATING_CALLS = {"bytes", "bytearray", "list", "dict", "str", "tuple", "set", "memoryview",
+                    "format", "join", "encode", "decode", "split", "pack", "pack_text"}
+
+
+def _call_name(node: ast.AST) -> str:
+    if not isinstance(node, ast.Call):
+        return ""
+    return node.func.attr if isinstance(node.func, ast.Attribute) else getattr(node.func, "id", "")
+
+
+def _allocations(function: ast.FunctionDef) -> list[str]:
+    """Constructs in a function body that allocate on MicroPython (error reports excepted)."""
+    skip = {id(sub) for node in ast.walk(function) if _call_name(node) == "error" for sub in ast.walk(node)}
+    found = []
+    for node in ast.walk(function):
+        if id(node) in skip:
+            continue
+        if _call_name(node) in ALLOCATING_CALLS:
+            found.append(f"line {node.lineno}: {_call_name(node)}()")
+        elif isinstance(node, (ast.Slice, ast.List, ast.Dict, ast.Set, ast.JoinedStr, ast.ListComp)):
+            found.append(f"line {getattr(node, 'lineno', '?')}: {type(node).__name__}")
+    return found
+
+
+def _function(tree: ast.AST, name: str) -> ast.FunctionDef:
+    return next(n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == name)
+
+
+def test_the_sample_path_allocates_nothing():
+    """Rig.sample (code.py) and the packers it calls build no objects per sample."""
+    code = ast.parse((FIRMWARE / "code.py").read_text())
+    proto = ast.parse((FIRMWARE / "protocol.py").read_text())
+    functions = [_function(code, "sample"), _function(proto, "pack_sample"),
+                 _function(proto, "seal"), _function(proto, "crc16")]
+    for function in functions:
+        assert _allocations(function) == [], function.name
+    # and the check can fail: pack_text allocates its frame
+    assert _allocations(_function(proto, "pack_text"))
