@@ -31,7 +31,7 @@ import random
 import struct
 import threading
 from collections import Counter
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -306,8 +306,3 @@ class WireFaults:
         if not active:
             return volts
         return (6.0,) + tuple(volts[1:])
-
-
-def plan_with(plan: FaultPlan, **changes: Any) -> FaultPlan:
-    """A copy of ``plan`` with some fields changed (a convenience for tests)."""
-    return replace(plan, **changes)

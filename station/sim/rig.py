@@ -253,7 +253,6 @@ class Machine:
         self._source_lock = threading.Lock()
         self._source = source
         self._halt = threading.Event()
-        self._input = threading.Event()
         self.i2c_pullups = not faults.plan.no_pullups
         self.bus = I2CBus()
         self.bus.fault = faults.i2c_hook if faults.plan.i2c else None
@@ -428,7 +427,8 @@ class VirtualRig:
 
     ``VirtualRig(source=..., faults="drop=0.01", seed=1).start()`` returns the device path to
     open with pyserial; ``mount(source)`` swaps the bench physics under test while it runs;
-    ``stop()`` halts the firmware, closes the pty and returns the :class:`Ledger`.
+    ``stop()`` halts the firmware, closes the pty and returns the :class:`Ledger` (also
+    written as JSON if ``ledger`` was given as a path). ``seed`` seeds the fault draws.
     """
 
     def __init__(
@@ -436,7 +436,7 @@ class VirtualRig:
         source: BenchSource | None = None,
         *,
         faults: FaultPlan | str | None = None,
-        ledger: Ledger | None = None,
+        ledger: Ledger | str | os.PathLike[str] | None = None,
         seed: int | None = 0,
         time_scale: float = 1.0,
         firmware_dir: Path | str = FIRMWARE_DIR,
@@ -444,7 +444,9 @@ class VirtualRig:
         plan = faults if isinstance(faults, FaultPlan) else FaultPlan.parse(faults)
         self.plan = plan
         self.seed = seed
-        self.ledger = ledger if ledger is not None else Ledger(plan, seed)
+        #: where stop() writes the ledger as JSON, when ``ledger`` was given as a path
+        self.ledger_path = None if ledger is None or isinstance(ledger, Ledger) else Path(ledger)
+        self.ledger = ledger if isinstance(ledger, Ledger) else Ledger(plan, seed)
         self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
         self.link = PtyLink(self._dir / "rig")
         self.clock = RigClock(time_scale)
@@ -493,6 +495,8 @@ class VirtualRig:
         self.ledger.overflow_bytes = self.link.overflow_bytes
         self.link.close()
         shutil.rmtree(self._dir, ignore_errors=True)
+        if self.ledger_path is not None:
+            self.ledger.write(self.ledger_path)
         return self.ledger
 
     def __enter__(self) -> "VirtualRig":
