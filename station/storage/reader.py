@@ -56,16 +56,7 @@ def open_run_file(path: str | Path) -> Iterator[h5py.File]:
     path = Path(path)
     if not path.exists():
         raise StorageError(f"no such run file: {path}")
-    try:
-        # Locking off: our own writers and `recover` coordinate with a separate flock.
-        h5 = h5py.File(path, "r", locking=False)
-    except OSError as exc:
-        if "already open for write" not in str(exc):
-            raise RunFormatError(f"{path} is not a readable HDF5 file ({_short(exc)})") from exc
-        try:
-            h5 = h5py.File(path, "r", swmr=True, locking=False)
-        except OSError as exc2:
-            raise RunFormatError(f"{path} cannot be opened ({_short(exc2)})") from exc2
+    h5 = _open_readonly(path)
     try:
         _check_schema(h5, path)
         yield h5
@@ -73,6 +64,25 @@ def open_run_file(path: str | Path) -> Iterator[h5py.File]:
         raise RunFormatError(f"{path.name} is damaged or incomplete: {_short(exc)}") from exc
     finally:
         h5.close()
+
+
+#: Ways to open a run read-only, tried in order: plain (a closed file); with HDF5's own
+#: locking (a file this process is writing: HDF5 insists the flags match); SWMR (a file
+#: whose writer is running elsewhere or was killed).
+_OPEN_ATTEMPTS = ({"locking": False}, {}, {"swmr": True, "locking": False}, {"swmr": True})
+
+
+def _open_readonly(path: Path) -> h5py.File:
+    first: OSError | None = None
+    for kwargs in _OPEN_ATTEMPTS:
+        try:
+            return h5py.File(path, "r", **kwargs)
+        except OSError as exc:
+            first = first or exc
+            text = str(exc)
+            if "open for write" not in text and "locking flag" not in text and "lock file" not in text:
+                break  # not a locking matter: the file itself is bad
+    raise RunFormatError(f"{path} is not a readable HDF5 file ({_short(first)})") from first
 
 
 def is_open_for_write(path: str | Path) -> bool:
