@@ -317,7 +317,8 @@ class Rig:
                 self.error("saturated", "force sensor at the end of its range", None)
         elif self.saturated:
             self.saturated = False
-        wire.pack_sample(self.buf, self.seq, now, a0, a1, self.a2, flags)
+        a2 = self.a2 if channels == "012" else 0
+        wire.pack_sample(self.buf, self.seq, now, a0, a1, a2, flags)
         self.port.write(self.buf)
         self.seq = (self.seq + 1) & SEQ_MASK
         self.sent = (self.sent + 1) & SEQ_MASK  # counters wrap like seq: no long ints here
