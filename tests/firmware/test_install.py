@@ -71,3 +71,23 @@ def test_a_folder_without_boot_out_is_refused_unless_forced(tmp_path):
 def test_a_missing_folder_is_a_one_line_error(tmp_path, capsys):
     assert main(["firmware", "install", str(tmp_path / "nope")]) == 2
     assert "is not a folder" in capsys.readouterr().err
+
+
+def test_without_boot_py_the_data_port_stays_silent_and_the_console_says_why(drive):
+    from station.acquire.client import RigClient
+    from station.acquire.transport import open_transport
+    from station.errors import RigTimeoutError
+    from station.sim.rig import VirtualRig
+
+    assert main(["firmware", "install", str(drive)]) == 0
+    (drive / "boot.py").unlink()
+    rig = VirtualRig(firmware_dir=drive)
+    rig.start()
+    try:
+        client = RigClient(open_transport(rig.path), reply_timeout_s=0.3, retries=0)
+        with pytest.raises(RigTimeoutError, match="no answer to identify"):
+            client.identify()
+        client.close()
+        assert any("copy boot.py" in line for line in rig.console)
+    finally:
+        rig.stop()
