@@ -31,7 +31,6 @@ from station.acquire.calibration import Calibration, Tare, tare
 from station.acquire.pipeline import SampleProcessor
 from station.acquire.segment import RELEASE, SegmentParams
 from station.errors import DisconnectedError, StationError, StorageError
-from station.storage import layout
 
 #: Snapshot states, in the order a run goes through them.
 STATES = ("starting", "running", "reconnecting", "stopping", "done")
@@ -396,4 +395,4 @@ def start_run(
 
 
 __all__ = ["Acquisition", "AcquisitionResult", "AcquisitionSettings", "Snapshot", "measure_tare",
-           "read_window", "start_run", "layout"]
+           "read_window", "start_run"]

@@ -44,13 +44,17 @@ def read_info(path: Path) -> RunInfo:
     """The :class:`RunInfo` of one file (status ``unreadable`` if it is not a run)."""
     try:
         with open_run_file(path) as h5:
-            a = h5[layout.ENTRY].attrs
-            text = lambda key: str(a.get(key, "") if not isinstance(a.get(key), bytes) else a[key].decode())  # noqa: E731
+            attrs = h5[layout.ENTRY].attrs
+
+            def text(key: str) -> str:
+                value = attrs.get(key, "")
+                return value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)
+
             return RunInfo(
-                path=path, batch=text("batch"), sample=text("sample"), cut=int(a.get("cut", 0)),
+                path=path, batch=text("batch"), sample=text("sample"), cut=int(attrs.get("cut", 0)),
                 status=text("status"), n_samples=int(h5[layout.DATA]["time"].shape[0]),
                 start_time=text("start_time"), rig=text("rig"), source=text("source"),
-                flagged=bool(a.get("flagged", 0)), note=text("note"),
+                flagged=bool(attrs.get("flagged", 0)), note=text("note"),
             )
     except StationError as exc:
         return RunInfo(path=path, batch="", sample=path.stem, cut=0, status="unreadable",
