@@ -72,6 +72,15 @@ def _positive(value: float) -> float:
     return value
 
 
+def _spring_from_mechanism_args(rig: str, args: argparse.Namespace) -> dict[str, Any]:
+    """The spring under test from --side-thickness / --base-width / --base-thickness, as
+    ``station sim --rig ...-spring`` reads them."""
+    if rig == "side-spring":
+        return {"kind": "side", "thickness_mm": float(getattr(args, "side_thickness", 1.2))}
+    return {"kind": "base", "width_mm": float(getattr(args, "base_width", 20.0)),
+            "thickness_mm": float(getattr(args, "base_thickness", 1.4))}
+
+
 def _check_args(args: argparse.Namespace) -> None:
     if args.cut < 1:
         raise UsageError(f"--cut must be 1 or more, got {args.cut}")
@@ -91,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
     rig = args.rig or (f"{spring['kind']}-spring" if spring else "mechanism")
     if spring and rig != f"{spring['kind']}-spring":
         raise UsageError(f"--rig {rig} does not match --spring {args.spring}")
+    if spring is None and rig != "mechanism":
+        spring = _spring_from_mechanism_args(rig, args)
     mechanism = profile = None
     if args.profile:
         from station.cli._mechanism_args import load_left_profile, mechanism_from_args

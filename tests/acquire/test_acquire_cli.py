@@ -98,3 +98,14 @@ def test_sim_with_faults_every_delivered_sample_in_the_run(sim_factory, tmp_path
     lost = sum(1 for f in ledger["frames"] if f["fate"] != "delivered")
     assert run.meta["wire"]["missing"] == lost > 0
     assert run.meta["wire"]["corrupt"] > 0
+
+
+def test_spring_specs():
+    from station.cli.acquire import parse_spring
+    from station.errors import UsageError
+
+    assert parse_spring("side:1.2") == {"kind": "side", "thickness_mm": 1.2}
+    assert parse_spring("base:20x1.4") == {"kind": "base", "width_mm": 20.0, "thickness_mm": 1.4}
+    for bad in ("side", "side:-1", "base:20", "base:ax1", "top:1"):
+        with pytest.raises(UsageError):
+            parse_spring(bad)
