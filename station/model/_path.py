@@ -50,7 +50,7 @@ class CubicPath:
         c2 = p1 + handle_in[1:]
         straight = ~(np.any(handle_out[:-1] != 0, axis=1) | np.any(handle_in[1:] != 0, axis=1))
         s_ctrl = np.stack([p0[:, 1], c1[:, 1], c2[:, 1], p1[:, 1]], axis=1)
-        monotone = bool(np.all(np.diff(s_ctrl, axis=1) >= 0) and np.all(p1[:, 1] > p0[:, 1]))
+        monotone = bool(np.all(np.diff(s_ctrl, axis=1) >= 0) and p1[-1, 1] > p0[0, 1])
         node_s = np.append(p0[:, 1], p1[-1, 1])
         return CubicPath(p0, c1, c2, p1, straight, monotone, node_s)
 
@@ -103,22 +103,67 @@ class CubicPath:
                 out.append(self.point(np.full(len(t), k), t))
         return np.concatenate(out)
 
+    @property
+    def slope_bound(self) -> float:
+        """An upper bound of |du/ds| along the path (monotone paths; inf if vertical)."""
+        cached = getattr(self, "_slope_cache", None)
+        if cached is None:
+            ctrl = np.stack([self.p0, self.c1, self.c2, self.p1], axis=1)
+            ctrl = np.where(self.straight[:, None, None], np.stack([self.p0, self.p0, self.p1, self.p1], axis=1), ctrl)
+            du = np.abs(np.diff(ctrl[..., 0], axis=1))
+            ds = np.diff(ctrl[..., 1], axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                slope = np.where(du == 0, 0.0, du / ds)
+            cached = float(np.max(slope)) if slope.size else 0.0
+            if not np.isfinite(cached) or np.any((ds <= 0) & (du > 0)):
+                cached = np.inf
+            object.__setattr__(self, "_slope_cache", cached)
+        return cached
+
+    def gap(self, u: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """A signed clearance of points from the region (monotone paths): <= 0 exactly inside.
+
+        ``max(u - u_path(clamp(s)), s - s_last, s_first - s)``, which is Lipschitz with
+        constant ``1 + slope_bound`` in the point's position; the estimator uses that to skip
+        points that cannot have crossed the boundary.
+        """
+        s = np.asarray(s, dtype=float)
+        lo, hi = self.node_s[0], self.node_s[-1]
+        up = self._u_inside(np.clip(s, lo, hi))
+        return np.maximum(np.asarray(u) - up, np.maximum(s - hi, lo - s))
+
+    def _linear(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        cached = getattr(self, "_lin_cache", None)
+        if cached is None:
+            ds = self.p1[:, 1] - self.p0[:, 1]
+            slope = np.where(ds > 0, (self.p1[:, 0] - self.p0[:, 0]) / np.where(ds > 0, ds, 1.0), 0.0)
+            cached = (self.p0[:, 1].copy(), self.p0[:, 0].copy(), slope, bool(np.any(~self.straight)))
+            object.__setattr__(self, "_lin_cache", cached)
+        return cached
+
+    def _u_inside(self, s: np.ndarray) -> np.ndarray:
+        """u of the path at ``s`` within [s_first, s_last] (monotone paths)."""
+        s0, u0, slope, any_curved = self._linear()
+        k = np.searchsorted(self.node_s, s, side="right") - 1
+        np.clip(k, 0, self.n_segments - 1, out=k)
+        u = u0[k] + (s - s0[k]) * slope[k]
+        if any_curved:
+            curved = ~self.straight[k]
+            if np.any(curved):
+                kc, sc = k[curved], s[curved]
+                ds = self.p1[kc, 1] - self.p0[kc, 1]
+                tc = np.clip((sc - self.p0[kc, 1]) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
+                tc = _solve_monotone_s(self, kc, sc, tc)
+                u[curved] = self.point(kc, tc)[..., 0]
+        return u
+
     # --- region test --------------------------------------------------------------------
     def u_at(self, s: np.ndarray) -> np.ndarray:
         """u of the path at ``s`` (monotone paths only); NaN outside [s_first, s_last]."""
         s = np.asarray(s, dtype=float)
-        k = np.clip(np.searchsorted(self.node_s, s, side="right") - 1, 0, self.n_segments - 1)
-        p0, p1 = self.p0[k], self.p1[k]
-        ds = p1[..., 1] - p0[..., 1]
-        t = np.clip((s - p0[..., 1]) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
-        u = p0[..., 0] + t * (p1[..., 0] - p0[..., 0])
-        curved = ~self.straight[k]
-        if np.any(curved):
-            kc, sc, tc = k[curved], s[curved], t[curved]
-            tc = _solve_monotone_s(self, kc, sc, tc)
-            u[curved] = self.point(kc, tc)[..., 0]
-        outside = (s < self.node_s[0]) | (s > self.node_s[-1])
-        return np.where(outside, np.nan, u)
+        lo, hi = self.node_s[0], self.node_s[-1]
+        u = self._u_inside(np.clip(s, lo, hi))
+        return np.where((s < lo) | (s > hi), np.nan, u)
 
     def contains(self, u: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Whether (u, s) lies in the solid region (boundary included)."""
@@ -156,28 +201,47 @@ class CubicPath:
         return t, np.hypot(p[..., 0] - q[..., 0], p[..., 1] - q[..., 1])
 
 
+_TABLE_N = 64
+
+
+def _s_table(path: CubicPath) -> tuple[np.ndarray, np.ndarray, float]:
+    """Per curved segment, s at t = j / 64, offset so that all tables form one sorted array."""
+    cached = getattr(path, "_stab_cache", None)
+    if cached is None:
+        curved = np.flatnonzero(~path.straight)
+        rank = np.full(path.n_segments, -1)
+        rank[curved] = np.arange(len(curved))
+        tj = np.linspace(0.0, 1.0, _TABLE_N + 1)
+        if len(curved):
+            kk = np.repeat(curved[:, None], len(tj), axis=1)
+            s_tab = path.point(kk, np.broadcast_to(tj, kk.shape))[..., 1]
+            span = float(np.ptp(s_tab)) + 1.0
+            s_tab = np.maximum.accumulate(s_tab, axis=1) + (np.arange(len(curved)) * span * 2)[:, None]
+        else:
+            s_tab, span = np.zeros((0, len(tj))), 1.0
+        cached = (rank, s_tab.ravel(), span * 2)
+        object.__setattr__(path, "_stab_cache", cached)
+    return cached
+
+
 def _solve_monotone_s(path: CubicPath, k: np.ndarray, s: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """t in [0, 1] with s(t) = s on monotone cubic segments ``k`` (safeguarded Newton)."""
+    """t in [0, 1] with s(t) = s on monotone cubic segments ``k``: a table guess, then Newton."""
+    rank, s_flat, offset = _s_table(path)
+    key = s + rank[k] * offset
+    n1 = _TABLE_N + 1
+    j = np.clip(np.searchsorted(s_flat, key, side="right") - 1, rank[k] * n1, rank[k] * n1 + _TABLE_N - 1)
+    s_a, s_b = s_flat[j], s_flat[j + 1]
+    frac = np.clip((key - s_a) / np.where(s_b > s_a, s_b - s_a, 1.0), 0.0, 1.0)
+    t = ((j - rank[k] * n1) + frac) / _TABLE_N
     a, b, c, d = path.p0[k, 1], path.c1[k, 1], path.c2[k, 1], path.p1[k, 1]
-    # s(t) = A t^3 + B t^2 + C t + D
     A = -a + 3 * b - 3 * c + d
     B = 3 * a - 6 * b + 3 * c
     C = -3 * a + 3 * b
-    lo = np.zeros_like(t)
-    hi = np.ones_like(t)
-    for _ in range(40):
-        f = ((A * t + B) * t + C) * t + a - s
-        lo = np.where(f < 0, t, lo)
-        hi = np.where(f > 0, t, hi)
-        fp = (3 * A * t + 2 * B) * t + C
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tn = t - f / fp
-        bad = ~((tn > lo) & (tn < hi))
-        tn = np.where(bad, 0.5 * (lo + hi), tn)
-        done = np.abs(tn - t) < 1e-15
-        t = tn
-        if done.all():
-            break
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(3):
+            f = ((A * t + B) * t + C) * t + a - s
+            fp = (3 * A * t + 2 * B) * t + C
+            t = np.clip(np.where(fp > 0, t - f / fp, t), 0.0, 1.0)
     return t
 
 

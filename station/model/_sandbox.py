@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from station.model._path import CubicPath, round_corners
+from station.model._path import ON_PATH_MM, CubicPath, round_corners
 from station.model.geometry import TIP_SAMPLES, TIP_SUBSAMPLING, Arm, rotate
 
 CONTACT_TOLERANCE_MM = 0.005
@@ -53,15 +53,127 @@ def sandbox_contact(arm: Arm, profile_points: np.ndarray, d_mm: np.ndarray) -> C
 
 
 def contact_on_path(arm: Arm, path: CubicPath, d_mm: np.ndarray) -> Contact:
+    """The sandbox's contact search on a (rounded) path, for all displacements at once."""
+    lip = 1.0 + path.slope_bound
+    if path.monotone and lip < 50.0:
+        return _search(arm, path, d_mm, _PrunedGaps(arm, path, d_mm, lip))
+    return _search(arm, path, d_mm, None)
+
+
+class _PrunedGaps:
+    """Region tests that skip points provably outside, from earlier clearances (Lipschitz).
+
+    ``path.gap`` changes by at most ``lip`` times a point's displacement, and rotating a tip
+    sample at radius r by dtheta moves it at most r * dtheta. A tested sample whose last
+    computed clearance exceeds that bound for every angle left in its bracket can never be
+    inside again and is dropped; only the remaining ("alive") pairs are evaluated, so the
+    answers are exactly those of the full test.
+    """
+
+    def __init__(self, arm: Arm, path: CubicPath, d_mm: np.ndarray, lip: float) -> None:
+        self.path = path
+        self.pivot = arm.pivot
+        self.d = d_mm
+        self.lip = lip * (1 + 1e-9)
+        self.samples = arm.tip_samples()
+        self.tested_idx = tested_indices(len(self.samples))
+        self.tested = self.samples[self.tested_idx]
+        self.radius = np.hypot(*(self.tested - np.asarray(arm.pivot)).T)
+        n = len(d_mm)
+        self.g = np.full((n, len(self.tested)), -np.inf)  # unknown: must be evaluated
+        self.th = np.zeros((n, len(self.tested)))
+        self.alive: tuple[np.ndarray, np.ndarray] | None = None
+        seg = np.hypot(*np.diff(arm.tip, axis=0).T).sum()
+        self.spacing = seg / (len(self.samples) - 1)
+
+    def _gap_pairs(self, di: np.ndarray, pts: np.ndarray, theta_deg: np.ndarray) -> np.ndarray:
+        q = rotate(pts, self.pivot, np.deg2rad(theta_deg))
+        return self.path.gap(q[:, 0], q[:, 1] + self.d[di])
+
+    def any_inside_all(self, theta_deg: np.ndarray) -> np.ndarray:
+        """Every displacement at ``theta_deg`` (full evaluation; the first three tests)."""
+        n = len(self.d)
+        rows = np.repeat(np.arange(n), len(self.tested))
+        cols = np.tile(np.arange(len(self.tested)), n)
+        g = self._gap_pairs(rows, self.tested[cols], theta_deg[rows]).reshape(n, -1)
+        better = np.abs(theta_deg[:, None] - self.th) >= 0  # always store the latest
+        self.g = np.where(better, g, self.g)
+        self.th = np.broadcast_to(theta_deg[:, None], self.g.shape).copy()
+        return (g <= ON_PATH_MM).any(axis=1)
+
+    def _bound(self, rows, cols, theta_deg_rows) -> np.ndarray:
+        return self.g[rows, cols] - self.lip * self.radius[cols] * np.deg2rad(np.abs(theta_deg_rows - self.th[rows, cols]))
+
+    def any_inside(self, active: np.ndarray, mid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """For every displacement (only ``active`` ones matter) at angle ``mid``."""
+        if self.alive is None:
+            rows, cols = np.nonzero(np.broadcast_to(active[:, None], self.g.shape))
+        else:
+            rows, cols = self.alive
+            keep = active[rows]
+            rows, cols = rows[keep], cols[keep]
+        # Drop pairs that cannot be inside anywhere in their bracket [lo, hi].
+        far = np.maximum(np.abs(lo[rows] - self.th[rows, cols]), np.abs(hi[rows] - self.th[rows, cols]))
+        never = self.g[rows, cols] - self.lip * self.radius[cols] * np.deg2rad(far) > ON_PATH_MM
+        rows, cols = rows[~never], cols[~never]
+        self.alive = (rows, cols)
+        need = self._bound(rows, cols, mid[rows]) <= ON_PATH_MM
+        r, c = rows[need], cols[need]
+        g = self._gap_pairs(r, self.tested[c], mid[r])
+        self.g[r, c] = g
+        self.th[r, c] = mid[r]
+        return np.bincount(r, weights=(g <= ON_PATH_MM), minlength=len(self.d)) > 0
+
+    def scan_candidates(self, idx: np.ndarray, theta_deg: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """(row in ``idx``, sample index) pairs that may lie within ``tol`` of the path."""
+        n_t = len(self.samples)
+        k = len(idx)
+        # Lower bounds of |gap| at the scan angle for the tested samples: exact for the alive
+        # pairs, from the stored clearance (which is then positive) for the dropped ones.
+        lb_t = self.g[idx] - self.lip * self.radius[None, :] * np.deg2rad(np.abs(theta_deg[:, None] - self.th[idx]))
+        alive = np.zeros(self.g.shape, dtype=bool)
+        if self.alive is not None:
+            alive[self.alive] = True
+        alive = alive[idx] | ~np.isfinite(lb_t)
+        r, c = np.nonzero(alive)
+        exact = np.full((k, len(self.tested)), np.nan)
+        exact[r, c] = self._gap_pairs(idx[r], self.tested[c], theta_deg[r])
+        absg = np.where(alive, np.abs(exact), np.maximum(lb_t, 0.0))
+        i = np.arange(n_t)
+        right = np.clip(np.searchsorted(self.tested_idx, i, side="left"), 0, len(self.tested_idx) - 1)
+        left = np.clip(np.searchsorted(self.tested_idx, i, side="right") - 1, 0, len(self.tested_idx) - 1)
+        step = self.lip * self.spacing
+        lb = np.maximum(
+            absg[:, left] - step * np.abs(i - self.tested_idx[left]),
+            absg[:, right] - step * np.abs(self.tested_idx[right] - i),
+        )
+        reach = self.lip * tol * (1 + 1e-9) + 1e-12
+        rows, cols = np.nonzero(lb <= reach)
+        g = np.full(len(rows), np.nan)
+        is_tested = np.isin(cols, self.tested_idx)
+        pos = np.searchsorted(self.tested_idx, cols[is_tested])
+        g[is_tested] = exact[rows[is_tested], pos]
+        todo = ~np.isfinite(g)
+        g[todo] = self._gap_pairs(idx[rows[todo]], self.samples[cols[todo]], theta_deg[rows[todo]])
+        keep = np.abs(g) <= reach
+        return rows[keep], cols[keep]
+
+
+def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: "_PrunedGaps | None") -> Contact:
     n_d = len(d_mm)
     samples = arm.tip_samples()
     tested = samples[tested_indices(len(samples))]
     pivot = arm.pivot
     amax = arm.max_angle_deg
 
-    in_s = _any_inside(path, tested, pivot, np.zeros(n_d), d_mm)
-    in_m = _any_inside(path, tested, pivot, np.full(n_d, amax / 2), d_mm)
-    in_e = _any_inside(path, tested, pivot, np.full(n_d, amax), d_mm)
+    if pruned is not None:
+        in_s = pruned.any_inside_all(np.zeros(n_d))
+        in_e = pruned.any_inside_all(np.full(n_d, amax))
+        in_m = pruned.any_inside_all(np.full(n_d, amax / 2))
+    else:
+        in_s = _any_inside(path, tested, pivot, np.zeros(n_d), d_mm)
+        in_e = _any_inside(path, tested, pivot, np.full(n_d, amax), d_mm)
+        in_m = _any_inside(path, tested, pivot, np.full(n_d, amax / 2), d_mm)
     first = in_s & ~in_m
     second = ~first & in_m & ~in_e
     # Neither half brackets the transition (e.g. outside at 0 but inside at 10 deg): the
@@ -79,7 +191,12 @@ def contact_on_path(arm: Arm, path: CubicPath, d_mm: np.ndarray) -> Contact:
         if level > SCAN_AFTER_LEVEL:
             idx = np.flatnonzero(active)
             if idx.size:
-                found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx])
+                if pruned is not None:
+                    rows, cols = pruned.scan_candidates(idx, hi[idx], CONTACT_TOLERANCE_MM)
+                else:
+                    rows = np.repeat(np.arange(len(idx)), len(samples))
+                    cols = np.tile(np.arange(len(samples)), len(idx))
+                found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx], rows, cols)
                 hit = idx[found]
                 angle[hit] = lo[hit]
                 point[hit] = p[found]
@@ -88,16 +205,23 @@ def contact_on_path(arm: Arm, path: CubicPath, d_mm: np.ndarray) -> Contact:
         if not active.any():
             break
         level += 1
+        idx = np.flatnonzero(active)
         if level >= MAX_LEVELS:
-            # Never within tolerance (a pathological profile): report the bracket's penetrating end.
-            idx = np.flatnonzero(active)
+            # Never within tolerance (a pathological profile): the bracket's penetrating end
+            # and the nearest of all samples.
             angle[idx] = lo[idx]
-            found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx], tol=np.inf)
+            rows = np.repeat(np.arange(len(idx)), len(samples))
+            cols = np.tile(np.arange(len(samples)), len(idx))
+            found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx], rows, cols, tol=np.inf)
             point[idx], tangent[idx] = p, t
             break
-        idx = np.flatnonzero(active)
-        m = 0.5 * (lo[idx] + hi[idx])
-        inside = _any_inside(path, tested, pivot, m, d_mm[idx])
+        if pruned is not None:
+            mid = 0.5 * (lo + hi)
+            inside = pruned.any_inside(active, mid, lo, hi)[idx]
+            m = mid[idx]
+        else:
+            m = 0.5 * (lo[idx] + hi[idx])
+            inside = _any_inside(path, tested, pivot, m, d_mm[idx])
         lo[idx] = np.where(inside, m, lo[idx])
         hi[idx] = np.where(inside, hi[idx], m)
     return Contact(status=status, angle_deg=np.where(status == CONTACT, angle, 0.0), point=point, tangent=tangent)
@@ -119,20 +243,25 @@ def _candidates(path: CubicPath, s: np.ndarray, tol: float) -> tuple[np.ndarray,
     return q, np.tile(np.arange(nseg), len(s))
 
 
-def _scan(path: CubicPath, samples: np.ndarray, pivot, theta_deg: np.ndarray, d_mm: np.ndarray, tol: float = CONTACT_TOLERANCE_MM):
-    """For each displacement: the first tip sample within ``tol`` of the path (in sample order).
+def _scan(path: CubicPath, samples: np.ndarray, pivot, theta_deg: np.ndarray, d_mm: np.ndarray,
+          rows: np.ndarray, cols: np.ndarray, tol: float = CONTACT_TOLERANCE_MM):
+    """For each displacement row: the first tip sample (of the candidate pairs ``rows``,
+    ``cols``, sorted by row then sample) within ``tol`` of the path.
 
     Returns (found, point, tangent); point and tangent are those of that sample's nearest
     point on the path (Paper.js convention at a vertex: the following segment's tangent).
     """
-    n_d, n_t = len(d_mm), len(samples)
-    pts = rotate(samples[None, :, :], pivot, np.deg2rad(theta_deg)[:, None])
-    pts[..., 1] += d_mm[:, None]
-    flat = pts.reshape(-1, 2)
-    q, k = _candidates(path, flat[:, 1], tol if np.isfinite(tol) else np.inf)
+    n_d = len(d_mm)
     found = np.zeros(n_d, dtype=bool)
     point = np.full((n_d, 2), np.nan)
     tangent = np.full((n_d, 2), np.nan)
+    if rows.size == 0:
+        return found, point, tangent
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    flat = rotate(samples[cols], pivot, np.deg2rad(theta_deg[rows]))
+    flat[:, 1] += d_mm[rows]
+    q, k = _candidates(path, flat[:, 1], tol)
     if q.size == 0:
         return found, point, tangent
     t, dist = path.nearest_on(k, flat[q])
@@ -145,14 +274,13 @@ def _scan(path: CubicPath, samples: np.ndarray, pivot, theta_deg: np.ndarray, d_
     qq, kk, tt = qq[ok], kk[ok], tt[ok]
     if qq.size == 0:
         return found, point, tangent
-    disp = qq // n_t
+    disp = rows[qq]
     # The first qualifying sample per displacement (qq is sorted, so the first occurrence).
     first = np.r_[True, disp[1:] != disp[:-1]]
     disp, kk, tt = disp[first], kk[first], tt[first]
-    p = path.point(kk, tt)
     tk, ttan = _paper_tangent_site(path, kk, tt)
     found[disp] = True
-    point[disp] = p
+    point[disp] = path.point(kk, tt)
     tangent[disp] = path.unit_tangent(tk, ttan)
     return found, point, tangent
 

@@ -1,0 +1,65 @@
+"""Benchmark: median time per estimated FD curve (100-vertex profile, 51 and 1001 samples).
+
+``python -m station.bench estimator [--repeat N] [--mode sandbox|exact|both]`` prints the
+median and the spread. Targets on the 2-core lab machine: <= 5 ms at 51 samples and
+<= 50 ms at 1001 samples (the published sandbox: about 640 ms per 51-sample curve in Node).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+
+def hundred_vertex_profile(amplitude_mm: float = 0.5):
+    """A 100-vertex wave (3 periods) sampled every ~0.093 mm."""
+    from station.model.generators import wave
+
+    prof = wave(amplitude_mm=amplitude_mm, step_mm=9.0 / 96.5)
+    assert len(prof.points) == 100, len(prof.points)
+    return prof
+
+
+def _time(fn, repeat: int) -> list[float]:
+    fn()  # warm-up (imports, caches)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def main(argv: list[str]) -> int:
+    from station.model.estimator import estimate
+    from station.model.mechanism import Mechanism
+
+    parser = argparse.ArgumentParser(prog="python -m station.bench estimator")
+    parser.add_argument("--repeat", type=int, default=21)
+    parser.add_argument("--mode", choices=("sandbox", "exact", "both"), default="both")
+    args = parser.parse_args(argv)
+
+    prof = hundred_vertex_profile()
+    modes = ("sandbox", "exact") if args.mode == "both" else (args.mode,)
+    print(f"estimator benchmark: {len(prof.points)}-vertex profile {prof.name!r}, single-sided, base spring on")
+    for double in (False, True):
+        mech = Mechanism(prof, right=hundred_vertex_profile(0.7) if double else None)
+        label = "double, asymmetric (two sides)" if double else "single"
+        for mode in modes:
+            for step, n in ((0.2, 51), (0.01, 1001)):
+                rep = args.repeat if n == 51 else max(5, args.repeat // 3)
+                times = _time(lambda: estimate(mech, mode=mode, step_mm=step, fabrication_checks=False), rep)
+                med = statistics.median(times) * 1e3
+                target = 5.0 if n == 51 else 50.0
+                flag = "ok" if med <= target * (2 if double else 1) else "SLOW"
+                print(
+                    f"  {label:<30} {mode:<7} {n:>5} samples: median {med:7.2f} ms "
+                    f"(min {min(times) * 1e3:.2f}, max {max(times) * 1e3:.2f}, n={rep}; target {target:g} ms per side) {flag}"
+                )
+    # Sanity: the figures are for real curves.
+    est = estimate(Mechanism(prof), step_mm=0.2, fabrication_checks=False)
+    print(f"  peak {np.max(est.forward_n):.3f} N, {sum(s == 'contact' for s in est.status)}/51 samples in contact")
+    return 0
