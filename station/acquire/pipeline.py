@@ -55,6 +55,7 @@ class SampleProcessor:
         self._ticks0 = 0  # device ticks (unwrapped) at this stream's time origin
         self._time_offset_s = 0.0
         self._last_time_s = 0.0
+        self._last_dt_s = 0.001  # last sample interval seen, for joining streams
         self._host_gap_s = 0.0
         self.duplicates = 0
         self.stored = 0
@@ -109,7 +110,9 @@ class SampleProcessor:
             self._stream = stream
             self._seq_offset = 0 if first else self._last_seq + 1
             self._ticks0 = int(tracked.ticks_ms[0])
-            self._time_offset_s = 0.0 if first else self._last_time_s + self._host_gap_s
+            # A new stream starts one sample interval (or the measured gap) after the last one.
+            step = max(self._host_gap_s, self._last_dt_s)
+            self._time_offset_s = 0.0 if first else self._last_time_s + step
             self._host_gap_s = 0.0
         seq = tracked.seq + self._seq_offset
         keep = seq > self._last_seq
@@ -140,6 +143,8 @@ class SampleProcessor:
         rows["direction"] = direction
         rows["stroke"] = stroke
         self._last_seq = int(seq[-1])
+        if n >= 2 and time_s[-1] > time_s[-2]:
+            self._last_dt_s = float(time_s[-1] - time_s[-2])
         self._last_time_s = float(time_s[-1])
         self.stored += n
         return rows
