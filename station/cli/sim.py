@@ -65,7 +65,7 @@ def _build_source(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from station.sim.faults import FaultPlan
+    from station.sim.faults import FaultPlan, Ledger
     from station.sim.rig import VirtualRig
 
     if args.cut < 1:
@@ -92,7 +92,8 @@ def run(args: argparse.Namespace) -> int:
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         previous[sig] = signal.signal(sig, _on_signal)
-    rig = VirtualRig(source, faults=plan, seed=args.seed, time_scale=args.time_scale)
+    rig = VirtualRig(source, faults=plan, seed=args.seed, time_scale=args.time_scale,
+                     ledger=Ledger(plan, args.seed, record_frames=bool(args.ledger)))
     try:
         path = rig.start()
         print(path, flush=True)

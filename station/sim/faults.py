@@ -30,6 +30,7 @@ import os
 import random
 import struct
 import threading
+from array import array
 from collections import Counter
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -154,15 +155,37 @@ class FaultPlan:
         return self != FaultPlan()
 
 
-class Ledger:
-    """What the virtual rig sent and injected; thread-safe; written as JSON on stop."""
+FATES = ("delivered", "dropped", "corrupt")
 
-    def __init__(self, plan: FaultPlan | None = None, seed: int | None = None) -> None:
+
+class Ledger:
+    """What the virtual rig sent and injected; thread-safe; written as JSON on stop.
+
+    Frames are kept compactly (28 bytes each) and at most ``max_frames`` of them (then
+    ``frames_truncated`` is set), so a demo rig can run all day; ``record_frames=False``
+    keeps only the counts.
+    """
+
+    _COLUMNS = ("seq", "a0", "a1", "a2", "contact", "boot", "fate")
+
+    def __init__(
+        self,
+        plan: FaultPlan | None = None,
+        seed: int | None = None,
+        *,
+        record_frames: bool = True,
+        max_frames: int = 2_000_000,
+    ) -> None:
         self.plan = plan or FaultPlan()
         self.seed = seed
+        self.record_frames = record_frames
+        self.max_frames = max_frames
         self._lock = threading.Lock()
         self.injected: Counter[str] = Counter()
-        self.frames: list[dict[str, int | str]] = []
+        self._columns = {name: array("l") for name in self._COLUMNS}
+        self.sent = 0
+        self.delivered = 0
+        self.frames_truncated = False
         self.boots = 0
         self.overflow_bytes = 0
 
@@ -172,32 +195,49 @@ class Ledger:
 
     def frame(self, seq: int, a0: int, a1: int, a2: int, contact: int, fate: str) -> None:
         with self._lock:
-            self.frames.append(
-                {"seq": seq, "a0": a0, "a1": a1, "a2": a2, "contact": contact,
-                 "boot": self.boots, "fate": fate}
-            )
+            self.sent += 1
+            self.delivered += fate == "delivered"
+            if not self.record_frames:
+                return
+            if len(self._columns["seq"]) >= self.max_frames:
+                self.frames_truncated = True
+                return
+            for name, value in zip(self._COLUMNS, (seq, a0, a1, a2, contact, self.boots, FATES.index(fate))):
+                self._columns[name].append(value)
 
     def boot(self) -> None:
         with self._lock:
             self.boots += 1
 
-    def to_json_dict(self) -> dict[str, Any]:
+    @property
+    def frames(self) -> list[dict[str, int | str]]:
+        """Every recorded sample frame: seq, a0, a1, a2, contact, boot, fate."""
         with self._lock:
-            frames = list(self.frames)
+            columns = [list(self._columns[name]) for name in self._COLUMNS]
+        return [
+            {"seq": s, "a0": a0, "a1": a1, "a2": a2, "contact": c, "boot": b, "fate": FATES[f]}
+            for s, a0, a1, a2, c, b, f in zip(*columns)
+        ]
+
+    def to_json_dict(self) -> dict[str, Any]:
+        frames = self.frames
+        with self._lock:
             injected = {kind: self.injected.get(kind, 0) for kind in sorted(
                 set(self.injected) | {"drop", "corrupt", "garbage", "stall", "reset",
                                       "disconnect", "i2c", "saturate"})}
-        return {
-            "version": 1,
-            "spec": self.plan.to_spec(),
-            "seed": self.seed,
-            "boots": self.boots,
-            "injected": injected,
-            "sent": len(frames),
-            "delivered": sum(1 for f in frames if f["fate"] == "delivered"),
-            "overflow_bytes": self.overflow_bytes,
-            "frames": frames,
-        }
+            return {
+                "version": 1,
+                "spec": self.plan.to_spec(),
+                "seed": self.seed,
+                "boots": self.boots,
+                "injected": injected,
+                "sent": self.sent,
+                "delivered": self.delivered,
+                "frames_recorded": self.record_frames,
+                "frames_truncated": self.frames_truncated,
+                "overflow_bytes": self.overflow_bytes,
+                "frames": frames,
+            }
 
     def write(self, path: str | os.PathLike[str]) -> Path:
         """Write atomically (a reader never sees half a ledger)."""
