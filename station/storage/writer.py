@@ -252,7 +252,8 @@ class RunWriter:
             self._write_pending()
             self._write_events()
             self._write_wire()
-            self._entry.attrs["n_samples"] = self._n_rows
+            # No attribute is touched here: while readers may be attached (SWMR) only datasets
+            # grow; n_samples and the wire counts are written once, at close.
             self._h5.flush()
             if self._durable:
                 os.fsync(self._lock_fd)
