@@ -42,7 +42,9 @@ class Transport:
             waiting = port.in_waiting
             if waiting:
                 return port.read(min(waiting, max_bytes))
-            port.timeout = max(0.0, timeout_s)
+            timeout_s = max(0.0, timeout_s)
+            if port.timeout != timeout_s:  # pyserial reconfigures the tty on every change
+                port.timeout = timeout_s
             first = port.read(1)
             if not first:
                 return b""

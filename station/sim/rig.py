@@ -447,7 +447,7 @@ class VirtualRig:
         #: where stop() writes the ledger as JSON, when ``ledger`` was given as a path
         self.ledger_path = None if ledger is None or isinstance(ledger, Ledger) else Path(ledger)
         # Keep every frame only when someone will compare with it (a long demo would grow).
-        record = isinstance(ledger, Ledger) or ledger is not None or plan.any
+        record = ledger is not None or plan.any
         self.ledger = ledger if isinstance(ledger, Ledger) else Ledger(plan, seed, record_frames=record)
         self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
         self.link = PtyLink(self._dir / "rig")
