@@ -23,6 +23,9 @@ from station.errors import CalibrationError, DeviceError, StationError, Transpor
 
 #: samples kept for the readouts, tare and the idle live trace (about 8 s at 250 SPS)
 MONITOR_SAMPLES = 2000
+#: run-row columns the monitor keeps, in the order of its (n, 7) windows
+MONITOR_COLUMNS = ("force_n", "disp_mm", "direction", "raw_force", "raw_displacement",
+                   "raw_supply", "time_s")
 TARE_WINDOW_S = 0.4
 CAPTURE_WINDOW_S = 0.5
 
@@ -125,7 +128,10 @@ class Bench:
         self._estimates: dict[str, Any] = {}
         self.mounted_label: str | None = None
         self.mounted_estimate = None
-        self._segmenter = None
+        self._processor = None
+        self._abort = threading.Event()
+        """Set by :meth:`close`: a recording in progress stops at once."""
+        self._closing = False
         self._last_trace: Trace | None = None
         """The last recording, shown until the next mount (review looks at it)."""
 
@@ -202,7 +208,13 @@ class Bench:
                 client.close()
 
     def close(self) -> None:
-        """Release everything: the rig connection, then the virtual rig."""
+        """Release everything: a recording in progress is stopped and its file closed (as
+        "aborted", with every sample so far), then the rig connection, then the virtual rig."""
+        self._closing = True
+        self._abort.set()
+        deadline = time.monotonic() + 5.0
+        while self._acq is not None and time.monotonic() < deadline:
+            time.sleep(0.02)
         try:
             self.disconnect()
         finally:
@@ -240,9 +252,10 @@ class Bench:
 
     # -- monitor ------------------------------------------------------------------------------
     def _start_monitor(self) -> None:
-        from station.acquire.segment import Segmenter
+        from station.acquire.pipeline import SampleProcessor
 
-        self._segmenter = Segmenter()
+        self._processor = SampleProcessor(self._calibration)
+        self._processor.new_stream()
         with self._ring_lock:
             self._ring.clear()
         self._monitor_stop.clear()
@@ -274,27 +287,22 @@ class Bench:
             except StationError as exc:
                 self._lost = exc.message
                 return
-            samples = block.samples
-            if len(samples):
-                self._ingest(samples)
-                n_rate += len(samples)
+            n = self._ingest(block)
+            n_rate += n
             now = time.monotonic()
             if now - t_rate >= 1.0:
                 self._rate_sps = n_rate / (now - t_rate)
                 t_rate, n_rate = now, 0
 
-    def _ingest(self, samples: np.ndarray) -> None:
-        cal = self._calibration
-        force = np.asarray(cal.force_n(samples["a0"]), float)
-        disp = np.asarray(cal.disp_mm(samples["a1"], samples["a2"]), float)
-        t = samples["ticks_ms"].astype(float) / 1000.0
-        direction, _ = self._segmenter.label(t, disp)
-        with self._ring_lock:
-            for row in zip(
-                force, disp, direction, samples["a0"], samples["a1"], samples["a2"], t
-            ):
-                self._ring.append(row)
-            self._received += len(samples)
+    def _ingest(self, block) -> int:
+        """Calibrate, label and keep a monitored block (the same processing as a run's)."""
+        rows = self._processor.process(block).rows
+        if len(rows):
+            cols = [rows[k].astype(float) for k in MONITOR_COLUMNS]
+            with self._ring_lock:
+                self._ring.extend(zip(*cols))
+                self._received += len(rows)
+        return len(rows)
 
     def _window(self, seconds: float, *, wait: bool = True) -> np.ndarray:
         """The last ``seconds`` of monitored samples as an (n, 7) array (waits for them)."""
@@ -338,16 +346,19 @@ class Bench:
         )
 
     def _wire_stats(self) -> dict[str, int]:
+        """Frames and corrupt frames of the connection; missing samples and resets of the
+        stream being read (the recording's while recording, else the monitor's)."""
         client = self._client
-        stats = getattr(client, "stats", None)
-        if stats is None:
-            return {}
-        stats = stats() if callable(stats) else stats
-        get = (lambda k: int(stats.get(k, 0))) if isinstance(stats, dict) else (
-            lambda k: int(getattr(stats, k, 0) or 0)
-        )
-        return {"frames": get("frames"), "corrupt": get("corrupt"), "missing": get("missing"),
-                "resets": get("resets")}
+        dec = client.stats
+        acq = self._acq
+        proc = acq.processor if acq is not None else self._processor
+        seq = proc.tracker.stats if proc is not None else None
+        return {
+            "frames": dec.frames,
+            "corrupt": dec.corrupt,
+            "missing": seq.missing if seq else 0,
+            "resets": seq.resets if seq else 0,
+        }
 
     def trace(self) -> Trace:
         """The live curve: the run being recorded, else the monitored last seconds."""
@@ -361,7 +372,7 @@ class Bench:
         if not rows:
             return Trace()
         arr = np.array(rows, dtype=float)
-        seg = self._segmenter
+        seg = self._processor.segmenter if self._processor is not None else None
         return Trace(
             disp_mm=arr[:, 1], force_n=arr[:, 0], direction=arr[:, 2].astype("i1"),
             cycles=getattr(seg, "cycles", 0), state=int(arr[-1, 2]),
@@ -375,8 +386,13 @@ class Bench:
         window = self._window(TARE_WINDOW_S)
         untared = window[:, 0] + self._calibration.tare_n
         result = tare(untared)
-        self._calibration = self._calibration.with_tare(result.offset_n)
+        self._set_calibration(self._calibration.with_tare(result.offset_n))
         return result.offset_n
+
+    def _set_calibration(self, calibration) -> None:
+        self._calibration = calibration
+        if self._processor is not None:
+            self._processor.calibration = calibration
 
     def capture(self, kind: str) -> np.ndarray:
         """A quiet window of raw readings for a calibration point (force: A0; disp: A1, A2)."""
@@ -396,7 +412,7 @@ class Bench:
             new = cal.two_point_force(zero, loaded, mass_g / 1000.0)
             config = config.with_force(new)
             summary = f"Force: {new.slope_n_per_v:.3f} N/V with {mass_g:g} g"
-            self._calibration = replace(self._calibration, force=new)
+            self._set_calibration(replace(self._calibration, force=new))
         else:
             (a, mm_a), (b, mm_b) = points
             new = cal.two_point_displacement(
@@ -404,7 +420,7 @@ class Bench:
             )
             config = config.with_displacement(new)
             summary = f"Displacement: {new.slope_mm:.2f} mm per unit ratio ({mm_a:g}/{mm_b:g} mm)"
-            self._calibration = replace(self._calibration, displacement=new)
+            self._set_calibration(replace(self._calibration, displacement=new))
         path = config.save()
         self._config = config
         return f"{summary}; saved in {path}"
@@ -495,14 +511,14 @@ class Bench:
         recording = _Recording(self._client, writer, self._calibration, cycles)
         self._acq = recording
         try:
-            status, reason = recording.run(stop, timeout_s or RECORD_TIMEOUT_S)
+            status, reason = recording.run(stop, timeout_s or RECORD_TIMEOUT_S, self._abort)
         finally:
             self._acq = None
             self._lost = recording.lost
             writer.update_wire(recording.wire_stats())
             writer.close(status, reason, cycles=recording.cycles)
             self._last_trace = recording.trace()
-            if self._lost is None:
+            if self._lost is None and not self._closing:
                 self._start_monitor()
         return RecordResult(writer.path, status, reason, recording.stored, recording.cycles)
 
@@ -539,7 +555,9 @@ class _Recording:
     def cycles(self) -> int:
         return self.processor.segmenter.cycles
 
-    def run(self, stop: threading.Event, timeout_s: float) -> tuple[str, str]:
+    def run(
+        self, stop: threading.Event, timeout_s: float, abort: threading.Event | None = None
+    ) -> tuple[str, str]:
         from station.acquire.segment import REST
 
         deadline = time.monotonic() + timeout_s
@@ -554,6 +572,8 @@ class _Recording:
                     break
                 if stop.is_set():
                     return "aborted", f"stopped by the operator after {self.cycles} cycles"
+                if abort is not None and abort.is_set():
+                    return "aborted", f"the station was closed after {self.cycles} cycles"
                 if time.monotonic() > deadline:
                     return "aborted", f"no {self.cycles_wanted} cycles within {timeout_s:g} s"
             self.client.stop()

@@ -27,6 +27,8 @@ PLAN_FILE = "plan.toml"
 STATE_VERSION = 1
 #: retaken recordings move here: kept, but out of the batch folder the report reads
 RETAKEN_DIR = "retaken"
+#: recordings found in the batch folder on resume that no cut refers to (cut short by a crash)
+INTERRUPTED_DIR = "interrupted"
 
 
 class Phase(str, Enum):
@@ -112,6 +114,8 @@ class BatchRunner:
         self._records = {s.key: records.get(s.key, StepRecord()) for s in self._steps}
         self._phase = Phase.MOUNT
         self._index = 0
+        self.set_aside: tuple[str, ...] = ()
+        """Run files moved to ``interrupted/`` when this batch was resumed."""
         self._seek()
 
     # -- opening ------------------------------------------------------------------------------
@@ -146,7 +150,27 @@ class BatchRunner:
             raise StorageError(f"the batch state {state_path} is unreadable: {exc}") from exc
         plan = load_plan(batch_dir / PLAN_FILE)
         records = {k: StepRecord.from_dict(v) for k, v in state.get("steps", {}).items()}
-        return cls(plan, batch_dir, records)
+        runner = cls(plan, batch_dir, records)
+        runner.set_aside = runner._set_aside_orphans()
+        return runner
+
+    def _set_aside_orphans(self) -> tuple[str, ...]:
+        """Move run files that no cut refers to (a recording cut short by a crash or by
+        quitting) into ``interrupted/``, so the batch and its report hold only its cuts."""
+        referenced = {r.run for r in self._records.values() if r.run}
+        moved = []
+        for path in sorted(self.batch_dir.glob("*.h5")):
+            if path.name in referenced:
+                continue
+            dst = self.batch_dir / INTERRUPTED_DIR / path.name
+            try:
+                dst.parent.mkdir(exist_ok=True)
+                if not dst.exists():
+                    os.replace(path, dst)
+                    moved.append(f"{INTERRUPTED_DIR}/{path.name}")
+            except OSError:
+                continue  # left in place: the report will show it, nothing is lost
+        return tuple(moved)
 
     @staticmethod
     def find_resumable(runs_dir: str | Path) -> list[Path]:

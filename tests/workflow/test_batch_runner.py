@@ -92,3 +92,17 @@ def test_out_of_order_actions_change_nothing(tmp_path):
     with pytest.raises(TransitionError):
         runner.accept()
     assert runner.phase is Phase.MOUNT
+
+
+def test_resume_sets_aside_a_recording_cut_short(tmp_path):
+    plan = _plan()
+    runner = BatchRunner.open(plan, tmp_path)
+    _record(runner, tmp_path, "r0.h5")
+    runner.accept()
+    orphan = runner.batch_dir / "cut-short.h5"  # the app died while recording cut 2
+    orphan.write_bytes(b"partial")
+    resumed = BatchRunner.open(plan, tmp_path)
+    assert resumed.set_aside == ("interrupted/cut-short.h5",)
+    assert (runner.batch_dir / "interrupted" / "cut-short.h5").read_bytes() == b"partial"
+    assert (runner.batch_dir / "r0.h5").exists()
+    assert resumed.step.key == "A/2" and resumed.phase is Phase.MOUNT

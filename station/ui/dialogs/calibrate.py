@@ -14,7 +14,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Static
 
 from station.errors import StationError
-from station.ui.dialogs.message import DIALOG_CSS
+from station.ui.dialogs.message import dialog_css
 
 STEPS = {
     "force": (
@@ -31,7 +31,7 @@ STEPS = {
 class CalibrationDialog(ModalScreen[str | None]):
     """Returns the new calibration's summary, or None when cancelled."""
 
-    DEFAULT_CSS = DIALOG_CSS
+    DEFAULT_CSS = dialog_css("CalibrationDialog")
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, kind: str) -> None:

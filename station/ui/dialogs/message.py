@@ -8,22 +8,24 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Static
 
-DIALOG_CSS = """
-ModalScreen { align: center middle; }
-ModalScreen > Vertical {
-    width: 64; max-width: 95%; height: auto; max-height: 90%;
-    border: thick $accent; background: $surface; padding: 1 2;
-}
-ModalScreen .title { text-style: bold; margin-bottom: 1; }
-ModalScreen Horizontal { height: auto; margin-top: 1; align-horizontal: right; }
-ModalScreen Button { margin-left: 1; min-width: 10; }
-"""
+def dialog_css(name: str, border: str = "$accent") -> str:
+    """The look every dialog shares, for the dialog class ``name`` (DEFAULT_CSS is scoped)."""
+    return f"""
+    {name} {{ align: center middle; }}
+    {name} > Vertical {{
+        width: 64; max-width: 95%; height: auto; max-height: 90%;
+        border: thick {border}; background: $surface; padding: 1 2;
+    }}
+    {name} .title {{ text-style: bold; margin-bottom: 1; }}
+    {name} Horizontal {{ height: auto; margin-top: 1; align-horizontal: right; }}
+    {name} Button {{ margin-left: 1; min-width: 10; }}
+    """
 
 
 class ErrorDialog(ModalScreen[None]):
     """An error in words: its title, what happened and what to do. Enter or Esc closes it."""
 
-    DEFAULT_CSS = DIALOG_CSS + "ErrorDialog > Vertical { border: thick $error; }"
+    DEFAULT_CSS = dialog_css("ErrorDialog", "$error")
     BINDINGS = [Binding("escape,enter", "dismiss", "Close")]
 
     def __init__(self, title: str, message: str) -> None:
@@ -44,7 +46,7 @@ class ErrorDialog(ModalScreen[None]):
 class TextDialog(ModalScreen[str | None]):
     """Ask for one line of text (a note, a file path). Enter confirms, Esc cancels (None)."""
 
-    DEFAULT_CSS = DIALOG_CSS
+    DEFAULT_CSS = dialog_css("TextDialog")
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, title: str, prompt: str, value: str = "", placeholder: str = "") -> None:
@@ -74,7 +76,7 @@ class TextDialog(ModalScreen[str | None]):
 class ConfirmDialog(ModalScreen[bool]):
     """A yes/no question; Enter answers the primary button, Esc answers no."""
 
-    DEFAULT_CSS = DIALOG_CSS
+    DEFAULT_CSS = dialog_css("ConfirmDialog")
     BINDINGS = [Binding("escape", "no", "No"), Binding("y", "yes", "Yes")]
 
     def __init__(self, title: str, question: str, yes: str = "Yes", no: str = "No") -> None:

@@ -197,6 +197,7 @@ class BatchScreen(StationScreen):
             return
         self.app.plan = self.app.runner.plan
         self.notify(f"Resumed batch {self.app.plan.name}.", title="Batch")
+        self._tell_set_aside()
         self.refresh_view()
 
     def action_next(self, _step: str = "") -> None:
@@ -214,6 +215,7 @@ class BatchScreen(StationScreen):
                 self.app.show_error(exc)
                 return
             self.app.plan = self.app.runner.plan
+            self._tell_set_aside()
             if self.app.runner.phase is not Phase.MOUNT or self.app.runner.progress[0]:
                 self.refresh_view()  # resumed: show where it stands before doing anything
                 return
@@ -229,6 +231,15 @@ class BatchScreen(StationScreen):
         elif runner.phase is Phase.DONE:
             self.app.report_wanted = True
             self.app.switch_mode("report")
+
+    def _tell_set_aside(self) -> None:
+        moved = self.app.runner.set_aside if self.app.runner else ()
+        if moved:
+            self.notify(
+                f"{len(moved)} recording(s) cut short by the interruption kept in "
+                f"{self.app.runner.batch_dir / 'interrupted'}; those cuts will be measured again.",
+                title="Batch resumed", timeout=10,
+            )
 
     def action_retake(self) -> None:
         if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:

@@ -8,7 +8,7 @@ import numpy as np
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Vertical
 from textual.widgets import DataTable, Static
 
 from station.ui.screens.base import StationScreen
@@ -30,6 +30,7 @@ class CompareScreen(StationScreen):
     BINDINGS = [
         Binding("left_square_bracket", "profile(-1)", "Prev profile"),
         Binding("right_square_bracket", "profile(1)", "Next profile"),
+        Binding("p", "toggle_plot", "Table/plot"),
         Binding("f5", "reload", "Recompute"),
     ]
 
@@ -39,11 +40,10 @@ class CompareScreen(StationScreen):
 
     def compose_body(self) -> ComposeResult:
         yield Static("", id="cmp-title", classes="prompt")
-        with Horizontal(id="cmp-body"):
-            with Vertical(id="cmp-left"):
-                yield DataTable(id="cmp-table", zebra_stripes=True)
-                yield Static("", id="cmp-flags", classes="hint")
-            yield FDPlot(id="cmp-plot")
+        with Vertical(id="cmp-body"):
+            yield DataTable(id="cmp-table", zebra_stripes=True)
+            yield FDPlot(id="cmp-plot", classes="-hidden")
+            yield Static("", id="cmp-flags", classes="hint")
 
     def on_mount(self) -> None:
         self.action_reload()
@@ -52,6 +52,11 @@ class CompareScreen(StationScreen):
         super().on_screen_resume()
         if self.is_mounted:
             self.action_reload()
+
+    def action_toggle_plot(self) -> None:
+        """At 80 columns the metrics table and the curves take turns."""
+        self.query_one("#cmp-table").toggle_class("-hidden")
+        self.query_one("#cmp-plot").toggle_class("-hidden")
 
     def action_profile(self, delta: int) -> None:
         plan = self.app.plan
@@ -93,7 +98,8 @@ class CompareScreen(StationScreen):
         )
         table = self.query_one("#cmp-table", DataTable)
         table.clear(columns=True)
-        table.add_columns("Metric", *(c.label for c in summary.cuts), "mean", "CV")
+        table.add_column("Metric", width=20)
+        table.add_columns(*(c.label for c in summary.cuts), "mean", "CV")
         for stat in summary.stats:
             if all(v is None for v in stat.values):
                 continue
