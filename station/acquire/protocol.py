@@ -413,7 +413,7 @@ class SequenceTracker:
             resets=self._resets - before[2],
         )
 
-    def _track(self, block: np.ndarray, seq_out, ticks_out, boot_out) -> None:
+    def _track(self, block: np.ndarray, seq_out, ticks_out, stream_out) -> None:
         modulus = wire.SEQ_MODULUS
         half = modulus // 2
         raw = block["seq"].astype(np.int64)
@@ -431,9 +431,9 @@ class SequenceTracker:
                 self.restart(reset=True)
             self._track_stream(block[piece], seq_out[piece[0] : piece[-1] + 1],
                                ticks_out[piece[0] : piece[-1] + 1],
-                               boot_out[piece[0] : piece[-1] + 1])
+                               stream_out[piece[0] : piece[-1] + 1])
 
-    def _track_stream(self, block: np.ndarray, seq_out, ticks_out, boot_out) -> None:
+    def _track_stream(self, block: np.ndarray, seq_out, ticks_out, stream_out) -> None:
         """Samples of one stream in which seq never goes backwards."""
         modulus = wire.SEQ_MODULUS
         raw = block["seq"].astype(np.int64)
@@ -463,4 +463,4 @@ class SequenceTracker:
         tun = tprev + np.cumsum(tsteps)
         self._last_ticks = int(tun[-1])
         ticks_out[:] = tun
-        boot_out[:] = self._stream
+        stream_out[:] = self._stream
