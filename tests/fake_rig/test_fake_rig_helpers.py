@@ -1,0 +1,30 @@
+"""The helpers themselves: the ledger check catches a sample the firmware never sent."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from station.acquire.protocol import SAMPLE_DTYPE
+
+from fake_rig import check_against_ledger
+
+LEDGER = {
+    "frames": [
+        {"seq": 0, "a0": 10, "a1": 20, "a2": 30, "contact": 0, "boot": 1, "fate": "delivered"},
+        {"seq": 1, "a0": 11, "a1": 21, "a2": 30, "contact": 1, "boot": 1, "fate": "dropped"},
+        {"seq": 2, "a0": 12, "a1": 22, "a2": 30, "contact": 0, "boot": 1, "fate": "delivered"},
+    ]
+}
+
+
+def test_ledger_check_accepts_sent_samples_and_flags_others():
+    samples = np.array([(0, 0, 10, 20, 30, 0), (2, 9, 12, 22, 30, 0)], dtype=SAMPLE_DTYPE)
+    check = check_against_ledger(samples, LEDGER)
+    assert check.unmatched == () and check.accepted == 2 and check.sent == 3 and check.lost_on_wire == 1
+    forged = np.array([(2, 9, 12, 22, 31, 0)], dtype=SAMPLE_DTYPE)  # one count off in a2
+    assert check_against_ledger(forged, LEDGER).unmatched == ((2, 12, 22, 31, 0),)
+
+
+def test_ledger_check_reads_dump_rows():
+    rows = [{"seq": 0, "a0": 10, "a1": 20, "a2": 30, "contact": 0, "ticks_ms": 5, "stream": 0}]
+    assert check_against_ledger(rows, LEDGER).unmatched == ()
