@@ -7,10 +7,12 @@ mount and closes it on unmount. Screens call the core only from thread workers a
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
+from typing import Iterable
 
 from textual import work
-from textual.app import App
+from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.worker import Worker, WorkerState
 
@@ -24,13 +26,9 @@ from station.ui.screens.report import ReportScreen
 from station.ui.screens.rig import RigScreen
 from station.ui.screens.runs import RunsScreen
 from station.ui.screens.springs import SpringsScreen
-from station.ui.widgets.navbar import SCREENS
+from station.ui.widgets.navbar import SCREEN_HELP, SCREENS
 from station.workflow.bench import Bench
 from station.workflow.plan import BatchPlan
-
-
-class RigChanged:
-    """Marker base: screens with ``rig_changed()`` are told when the connection changes."""
 
 
 class StationApp(App[None]):
@@ -164,3 +162,26 @@ class StationApp(App[None]):
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen())
+
+    # -- command palette ------------------------------------------------------------------------
+    def get_system_commands(self, screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        for mode, key, label in SCREENS:
+            yield SystemCommand(
+                f"Go to {label} ({key})", SCREEN_HELP[mode], partial(self.switch_mode, mode)
+            )
+        yield SystemCommand("Tare", "Zero the force now (nothing may touch the sensor)",
+                            self._palette_tare)
+        yield SystemCommand("Connect the rig", "Find the rig on USB (or start the virtual rig) and connect",
+                            partial(self.open_rig, None))
+        yield SystemCommand("Write the report", "Write the batch report (Report screen)",
+                            self._palette_report)
+        yield SystemCommand("Help", "The keys and the batch workflow", self.action_help)
+
+    def _palette_tare(self) -> None:
+        self.switch_mode("rig")
+        self.call_after_refresh(lambda: self.screen.action_tare())
+
+    def _palette_report(self) -> None:
+        self.report_wanted = True
+        self.switch_mode("report")

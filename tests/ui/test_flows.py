@@ -107,6 +107,14 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         assert app.last_report.exists()
         assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
 
+        await pilot.press("4")  # Runs: the three cuts and the retaken recording
+        table = app.screen.query_one("#runs")
+        await _until(pilot, lambda: table.row_count == 4, what="the runs listed")
+        await pilot.press("enter")
+        meta = app.screen.query_one("#run-meta")
+        await _until(pilot, lambda: "A-bumps" in str(meta.render()), what="a run opened")
+        assert "status" in str(meta.render())
+
     batch = runs / "flow"
     kept = sorted(batch.glob("*.h5"))
     assert len(kept) == 3

@@ -17,6 +17,17 @@ SCREENS: tuple[tuple[str, str, str], ...] = (
 )
 
 
+SCREEN_HELP: dict[str, str] = {
+    "rig": "Ports, device identity, live readouts, tare and calibration, wire statistics",
+    "batch": "Plan and run a batch: mount, tare, record, review, next",
+    "live": "The FD curve as it is measured, over the estimate",
+    "runs": "Browse and filter the runs; open one (plot, metadata, notes)",
+    "springs": "Characterize a spring: three samples, fits and the correction factor",
+    "compare": "A profile's cuts against the estimate: metrics and flags",
+    "report": "Write the batch report and see where it is",
+}
+
+
 class NavBar(Static):
     """Shows every screen with its number key, the current one highlighted."""
 
