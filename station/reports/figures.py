@@ -89,13 +89,16 @@ def short_names(names: Sequence[str]) -> list[str]:
     return [" ".join(w[k:]) for w in words]
 
 
-def _figure(w_in: float, h_in: float) -> Figure:
-    return Figure(figsize=(w_in, h_in), layout="constrained")
+def _figure(w_in: float, h_in: float, **margins: float) -> Figure:
+    """A figure with fixed margins (fractions); constrained layout would double the drawing time."""
+    fig = Figure(figsize=(w_in, h_in))
+    fig.subplots_adjust(**{"left": 0.11, "right": 0.98, "bottom": 0.14, "top": 0.96, **margins})
+    return fig
 
 
 def profile_figure(mechanism: object | None) -> Figure:
     """The slider's edge profile(s) in the (u, s) frame: s along the slider, u outward."""
-    fig = _figure(2.2, 3.2)
+    fig = _figure(2.2, 3.2, left=0.3, right=0.95, top=0.9)
     draw_profile(fig.add_subplot(), mechanism)
     return fig
 
@@ -156,7 +159,7 @@ def draw_overlay(ax, p: ProfileSummary) -> None:
 def spring_scatter_figure(kind: str, samples: Sequence[tuple[str, np.ndarray, np.ndarray, SpringFit]]
                           ) -> Figure:
     """Force vs displacement of each spring sample (decimated) with its fitted line."""
-    fig = _figure(5.0, 3.2)
+    fig = _figure(5.0, 3.2, top=0.92)
     draw_spring_scatter(fig.add_subplot(), kind, samples)
     return fig
 
@@ -181,7 +184,7 @@ def draw_spring_scatter(ax, kind: str, samples: Sequence[tuple[str, np.ndarray, 
 def factor_figure(kind: str, names: Sequence[str], ks: Sequence[float],
                   factors: Sequence[float | None], paper: tuple[float, float] | None) -> Figure:
     """k per sample (left) and the correction factor per sample beside the paper's (right)."""
-    fig = _figure(5.0, 2.4)
+    fig = _figure(5.0, 2.4, bottom=0.2, top=0.9, wspace=0.45, left=0.13)
     ax1, ax2 = fig.subplots(1, 2)
     xs = np.arange(len(names))
     ticks = [label(n) for n in short_names(names)]
@@ -204,12 +207,12 @@ def factor_figure(kind: str, names: Sequence[str], ks: Sequence[float],
         if paper is not None:
             lo, hi = min(lo, paper[0] - paper[1]), max(hi, paper[0] + paper[1])
         pad = max(0.01, 0.3 * (hi - lo))
-        ax2.set_ylim(lo - 2.5 * pad, hi + pad)  # room for the legend below the points
+        ax2.set_ylim(lo - 4.0 * pad, hi + pad)  # room for the legend below the points
         ax2.set_xlim(-0.6, len(names) - 0.4)
         ax2.set_xticks(xs, ticks, rotation=30, ha="right")
         ax2.set_ylabel("correction factor")
         ax2.set_title("Correction factor", loc="left")
-        ax2.legend(loc="lower center", ncols=2, fontsize=6.5)
+        ax2.legend(loc="lower left", ncols=1, fontsize=6.5)
     else:
         ax2.text(0.5, 0.5, "no FEA data:\nno correction factor", ha="center", va="center",
                  color=MUTED, transform=ax2.transAxes)
