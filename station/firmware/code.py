@@ -79,20 +79,24 @@ class Rig:
     # -- hardware -----------------------------------------------------------------------
     def open_adc(self):
         self.last_adc_try = supervisor.ticks_ms()
-        try:
-            i2c = board.I2C()
-            self.ads = ADS1115(i2c, gain=_GAINS[self.gain], data_rate=self.rate,
-                               address=ADC_ADDRESS)
-            self.inputs = (AnalogIn(self.ads, ads1x15.Pin.A0),
-                           AnalogIn(self.ads, ads1x15.Pin.A1),
-                           AnalogIn(self.ads, ads1x15.Pin.A2))
-            self.adc_error = ""
-            self.update_thresholds()
-        except (OSError, ValueError, RuntimeError) as exc:
-            self.ads = None
-            self.inputs = None
-            self.adc_error = str(exc)
-            self.error("no_adc", "ADS1115 not found at 0x48: " + str(exc), None)
+        problem = ""
+        for _ in range(3):  # a glitch on the bus should not cost the ADC
+            try:
+                i2c = board.I2C()
+                self.ads = ADS1115(i2c, gain=_GAINS[self.gain], data_rate=self.rate,
+                                   address=ADC_ADDRESS)
+                self.inputs = (AnalogIn(self.ads, ads1x15.Pin.A0),
+                               AnalogIn(self.ads, ads1x15.Pin.A1),
+                               AnalogIn(self.ads, ads1x15.Pin.A2))
+                self.adc_error = ""
+                self.update_thresholds()
+                return
+            except (OSError, ValueError, RuntimeError) as exc:
+                problem = str(exc)
+        self.ads = None
+        self.inputs = None
+        self.adc_error = problem
+        self.error("no_adc", "ADS1115 not found at 0x48: " + problem, None)
 
     def open_contact(self):
         if self.contact is None:
@@ -196,6 +200,8 @@ class Rig:
             else:
                 self.reply(command, self.config_pairs())
         elif command == wire.T_START:
+            if self.ads is None:
+                self.open_adc()
             if self.ads is None:
                 self.error("no_adc", "cannot start: ADS1115 not found (" + self.adc_error + ")",
                            command)

@@ -62,6 +62,7 @@ class ADS1115:
         vdd_v: float = 5.0,
         wait_for_conversion: bool = True,
         override: Callable[[float, tuple[float, ...]], tuple[float, ...]] | None = None,
+        rate_error: float = 0.0,
     ) -> None:
         self._source = source
         self._clock = clock
@@ -69,6 +70,9 @@ class ADS1115:
         self.wait_for_conversion = wait_for_conversion
         #: optional hook (t_s, volts) -> volts, used by the fault layer to force saturation
         self.override = override
+        #: the internal oscillator's error: this chip converts at DR x (1 + rate_error)
+        #: (the datasheet allows +/-10 %)
+        self.rate_error = rate_error
         self._lock = threading.RLock()
         self.conversions = 0
         self.power_on_reset()
@@ -96,6 +100,11 @@ class ADS1115:
     @property
     def data_rate_sps(self) -> int:
         return DATA_RATES_SPS[(self.config >> 5) & 0x7]
+
+    @property
+    def conversion_time_s(self) -> float:
+        """Seconds per conversion at the configured data rate, with this chip's oscillator."""
+        return 1.0 / (self.data_rate_sps * (1.0 + self.rate_error))
 
     @property
     def full_scale_v(self) -> float:
@@ -137,7 +146,7 @@ class ADS1115:
                 if was_continuous and self._busy_until_s is None:
                     self.config |= 0x8000  # power-down after the running conversion
                 if start and self._busy_until_s is None:
-                    self._busy_until_s = self._clock.now_s() + 1.0 / self.data_rate_sps
+                    self._busy_until_s = self._clock.now_s() + self.conversion_time_s
                     self.config &= 0x7FFF
             else:
                 self._busy_until_s = None
@@ -175,7 +184,7 @@ class ADS1115:
             self._busy_until_s = None
             self.config |= 0x8000
         elif self._continuous_start_s is not None:
-            period = 1.0 / self.data_rate_sps
+            period = self.conversion_time_s
             index = int((now - self._continuous_start_s) / period)
             if index >= 1 and index != self._last_sample_index:
                 self._last_sample_index = index

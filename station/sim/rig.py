@@ -256,7 +256,9 @@ class Machine:
         self.i2c_pullups = not faults.plan.no_pullups
         self.bus = I2CBus()
         self.bus.fault = faults.i2c_hook if faults.plan.i2c else None
-        self.chip = ADS1115(source, self, override=faults.adc_override)
+        # Each chip's oscillator is a little off (datasheet: +/-10 %); drawn from the seed.
+        rate_error = faults.rng.uniform(-0.03, 0.03)
+        self.chip = ADS1115(source, self, override=faults.adc_override, rate_error=rate_error)
         if not faults.plan.no_adc:
             self.bus.devices[ADC_ADDRESS] = self.chip
         self._boot_s = 0.0

@@ -169,3 +169,13 @@ def test_real_driver_reports_a_missing_device():
 def test_i2c_without_pullups_fails_like_circuitpython():
     with pytest.raises(RuntimeError, match="No pull up found"):
         _driver(ConstantBench(), pullups=False)
+
+
+def test_the_oscillator_error_scales_the_conversion_time():
+    clock = ManualClock()
+    chip = ADS1115(ConstantBench((1.0, 0, 0, 0)), clock, wait_for_conversion=False, rate_error=0.1)
+    write_reg(chip, 0x01, 0x8000 | 0x4000 | 0x0100 | (4 << 5) | 0x0003)  # 128 SPS
+    clock.t = 0.99 / (128 * 1.1)
+    assert read_reg(chip, 0x01) & 0x8000 == 0
+    clock.t = 1.01 / (128 * 1.1)
+    assert read_reg(chip, 0x01) & 0x8000
