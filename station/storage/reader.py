@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
@@ -72,7 +73,24 @@ def open_run_file(path: str | Path) -> Iterator[h5py.File]:
 _OPEN_ATTEMPTS = ({"locking": False}, {}, {"swmr": True, "locking": False}, {"swmr": True})
 
 
+#: A writer closing its file rewrites the end-of-file address just before the file reaches
+#: it; a reader arriving in between sees "truncated file" for a few milliseconds.
+_CLOSING_RETRIES = 20
+_CLOSING_WAIT_S = 0.05
+
+
 def _open_readonly(path: Path) -> h5py.File:
+    for attempt in range(_CLOSING_RETRIES + 1):
+        try:
+            return _open_once(path)
+        except RunFormatError as exc:
+            if "truncated file" not in str(exc.__cause__) or attempt == _CLOSING_RETRIES:
+                raise
+            time.sleep(_CLOSING_WAIT_S)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _open_once(path: Path) -> h5py.File:
     first: OSError | None = None
     for kwargs in _OPEN_ATTEMPTS:
         try:
@@ -81,7 +99,8 @@ def _open_readonly(path: Path) -> h5py.File:
             first = first or exc
             text = str(exc)
             if "open for write" not in text and "locking flag" not in text and "lock file" not in text:
-                break  # not a locking matter: the file itself is bad
+                first = exc
+                break  # not a locking matter: the file itself is bad (or being closed)
     raise RunFormatError(f"{path} is not a readable HDF5 file ({_short(first)})") from first
 
 
