@@ -68,4 +68,3 @@ def test_half_created_part_file_is_removed(tmp_path):
         h5.attrs["schema"] = "station-run"
     results = recover(tmp_path)
     assert [r.action for r in results] == ["removed"] and not part.exists()
-
