@@ -26,7 +26,8 @@ from station.storage.writer import utc_now_iso
 
 @dataclass(frozen=True)
 class RecoveredRun:
-    """What ``recover`` did with one file: ``action`` is recovered, in-use, removed or failed."""
+    """What ``recover`` did with one file: ``action`` is recovered, in-use, removed, failed
+    (recovery was tried and did not work) or unreadable (not a run file, or damaged: left as is)."""
 
     path: Path
     action: str
@@ -42,6 +43,12 @@ def recover(folder: str | Path) -> list[RecoveredRun]:
     for path in run_files(root):
         if is_open_for_write(path):
             results.append(recover_file(path))
+            continue
+        try:
+            with open_run_file(path):
+                pass
+        except StationError as exc:
+            results.append(RecoveredRun(path, "unreadable", str(exc)))
     return [r for r in results if r is not None]
 
 

@@ -68,3 +68,15 @@ def test_half_created_part_file_is_removed(tmp_path):
         h5.attrs["schema"] = "station-run"
     results = recover(tmp_path)
     assert [r.action for r in results] == ["removed"] and not part.exists()
+
+
+def test_damaged_files_are_reported_and_left_untouched(tmp_path):
+    w = RunWriter.create(tmp_path, sample="cut")
+    w.append(rows(0, 5000))
+    w.close("ok")
+    damaged = w.path.read_bytes()[:-700]
+    w.path.write_bytes(damaged)
+    (tmp_path / "notes.h5").write_text("not hdf5")
+    results = recover(tmp_path)
+    assert sorted(r.action for r in results) == ["unreadable", "unreadable"]
+    assert w.path.read_bytes() == damaged
