@@ -162,3 +162,11 @@ def test_full_disk_stops_the_run_with_a_reason_and_keeps_the_data(rig_factory, t
         assert len(run.data) > 0 and np.all(np.diff(run.data["seq"]) == 1)
     finally:
         subprocess.run(["umount", "-l", str(disk)])
+
+
+def test_rig_that_does_not_come_back_fails_the_run_with_its_data(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(), faults="disconnect_at=0.8s,down_s=6")
+    result, run, _ = record(rig, tmp_path, duration_s=10, reconnect_timeout_s=1.0)
+    assert result.status == "failed" and "did not come back" in result.reason
+    assert run.meta["status"] == "failed" and len(run.data) > 50
+    assert "disconnect" in run.events["kind"].tolist()
