@@ -28,6 +28,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--faults", metavar="SPEC", default="",
                         help="wire faults, e.g. drop=0.01,corrupt=0.01,garbage=0.001,reset_at=5s (docs/protocol.md)")
     parser.add_argument("--ledger", metavar="FILE", help="on exit, write every frame sent and every fault injected (JSON)")
+    parser.add_argument("--link", metavar="PATH",
+                        help="put the device at PATH (a symlink to the pty), e.g. ~/rig")
     parser.add_argument("--time-scale", type=float, default=1.0, metavar="X",
                         help="run the rig's clock X times faster than the wall clock (default 1)")
     parser.add_argument("--speed", type=float, default=None, metavar="MM_S",
@@ -93,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         previous[sig] = signal.signal(sig, _on_signal)
     rig = VirtualRig(source, faults=plan, seed=args.seed, time_scale=args.time_scale,
-                     ledger=Ledger(plan, args.seed, record_frames=bool(args.ledger)))
+                     ledger=Ledger(plan, args.seed, record_frames=bool(args.ledger)),
+                     link_path=args.link)
     try:
         path = rig.start()
         print(path, flush=True)

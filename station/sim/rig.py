@@ -9,9 +9,9 @@ register-level chip of :mod:`station.sim.ads1115`. The chip samples the bench ph
 also what ``supervisor.ticks_ms()`` and ``time.sleep`` use. ``time_scale`` > 1 runs that
 clock faster than the wall clock (for demos and quick tests).
 
-The device path it reports is a symlink in a private temporary folder pointing at the
-pty's slave (like ``/dev/serial/by-id/...``): when a fault disconnects the rig, the pty is
-closed and a new one appears later under the same path.
+The device path it reports is a symlink pointing at the pty's slave (like
+``/dev/serial/by-id/...``), in a private temporary folder or at ``link_path``: when a fault
+disconnects the rig, the pty is closed and a new one appears later under the same path.
 """
 
 from __future__ import annotations
@@ -442,6 +442,7 @@ class VirtualRig:
         seed: int | None = 0,
         time_scale: float = 1.0,
         firmware_dir: Path | str = FIRMWARE_DIR,
+        link_path: Path | str | None = None,
     ) -> None:
         plan = faults if isinstance(faults, FaultPlan) else FaultPlan.parse(faults)
         self.plan = plan
@@ -451,8 +452,17 @@ class VirtualRig:
         # Keep every frame only when someone will compare with it (a long demo would grow).
         record = ledger is not None or plan.any
         self.ledger = ledger if isinstance(ledger, Ledger) else Ledger(plan, seed, record_frames=record)
-        self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
-        self.link = PtyLink(self._dir / "rig")
+        if link_path is not None:
+            link = Path(link_path).expanduser().absolute()
+            if link.exists() and not link.is_symlink():
+                raise SimulationError(f"{link} exists and is not a symlink; choose another path")
+            if not link.parent.is_dir():
+                raise SimulationError(f"folder of {link} does not exist")
+            self._dir = None
+        else:
+            self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
+            link = self._dir / "rig"
+        self.link = PtyLink(link)
         self.clock = RigClock(time_scale)
         self.faults = WireFaults(plan, self.ledger, random.Random(seed))
         self.machine = Machine(
@@ -498,7 +508,8 @@ class VirtualRig:
                 raise SimulationError("the virtual rig's firmware thread did not stop")
         self.ledger.overflow_bytes = self.link.overflow_bytes
         self.link.close()
-        shutil.rmtree(self._dir, ignore_errors=True)
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
         if self.ledger_path is not None:
             self.ledger.write(self.ledger_path)
         return self.ledger

@@ -91,3 +91,22 @@ def test_without_boot_py_the_data_port_stays_silent_and_the_console_says_why(dri
         assert any("copy boot.py" in line for line in rig.console)
     finally:
         rig.stop()
+
+
+def test_a_rig_speaking_another_protocol_version_is_refused(drive):
+    from station.acquire.client import RigClient
+    from station.acquire.transport import open_transport
+    from station.errors import ProtocolError
+    from station.sim.rig import VirtualRig
+
+    assert main(["firmware", "install", str(drive)]) == 0
+    proto = drive / "protocol.py"
+    proto.write_text(proto.read_text().replace("PROTOCOL_VERSION = 1", "PROTOCOL_VERSION = 2"))
+    rig = VirtualRig(firmware_dir=drive)
+    rig.start()
+    try:
+        with RigClient(open_transport(rig.path)) as client:
+            with pytest.raises(ProtocolError, match="protocol version 2.*speaks 1: update the station"):
+                client.identify()
+    finally:
+        rig.stop()

@@ -65,3 +65,13 @@ def test_sim_rejects_a_bad_fault_spec_in_one_line():
     result = run_station("sim", "--rig", "side-spring", "--faults", "drop=lots")
     assert result.returncode == 2 and result.stdout == ""
     assert result.stderr.count("\n") == 1 and "drop" in result.stderr
+
+
+def test_sim_puts_the_device_at_a_chosen_path(sim_factory, tmp_path):
+    link = tmp_path / "rig"
+    sim = sim_factory("--link", str(link), ledger=False)
+    assert sim.path == str(link) and link.is_symlink()
+    result = run_station("probe", str(link))
+    assert result.returncode == 0 and json.loads(result.stdout)["firmware"] == "station-rig"
+    sim.stop()
+    assert not link.exists()
