@@ -102,11 +102,14 @@ class Bench:
         operator: str = "",
         rate_sps: int = 250,
         port_lister: Callable[[], list] | None = None,
+        reconnect_timeout_s: float = 15.0,
     ) -> None:
         """``port_lister`` returns the machine's serial ports (default: pyserial's list, as
         :func:`station.acquire.discovery.list_ports` gives it)."""
         self.runs_dir = Path(runs_dir)
         self._port_lister = port_lister
+        self.reconnect_timeout_s = reconnect_timeout_s
+        """How long a recording waits for an unplugged rig to come back (same run)."""
         self.port = port
         self.virtual = virtual
         self.operator = operator
@@ -489,10 +492,11 @@ class Bench:
         operator: str = "",
         timeout_s: float | None = None,
     ) -> RecordResult:
-        """Record until ``cycles`` press/release cycles are complete and the slider rests,
-        ``stop`` is set, or the rig goes away. The run file keeps every sample that arrived,
-        with its status ("ok", or "aborted" and why)."""
-        from station.storage.writer import RunWriter
+        """Record one run with :class:`station.acquire.acquisition.Acquisition` until
+        ``cycles`` press/release cycles are done, ``stop`` is set, or the rig is gone for
+        good (a rig that comes back within ``reconnect_timeout_s`` continues the same run).
+        The run file keeps every sample that arrived, with its status and reason."""
+        from station.acquire.acquisition import AcquisitionSettings, start_run
 
         if self._client is None:
             raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
@@ -501,123 +505,60 @@ class Bench:
                 f"the rig connection was lost ({self._lost}); reconnect it on the Rig screen (1)"
             )
         self._stop_monitor()
-        writer = RunWriter.create(
-            self.runs_dir, sample=sample, batch=batch, cut=cut, operator=operator or self.operator,
-            mechanism=mechanism, rig=rig, spring=spring,
-            calibration=self._calibration.to_dict(),
-            firmware=self._identity.to_json_dict() if self._identity else None,
-            source="virtual-rig" if self.virtual is not None else "rig",
+        settings = AcquisitionSettings(
+            cycles=cycles, reconnect_timeout_s=self.reconnect_timeout_s, history=DISPLAY_ROWS
         )
-        recording = _Recording(self._client, writer, self._calibration, cycles)
-        self._acq = recording
+        acq = start_run(
+            self._client, self.runs_dir, sample=sample, calibration=self._calibration,
+            settings=settings, batch=batch, cut=cut, operator=operator or self.operator,
+            mechanism=mechanism, rig=rig, spring=spring,
+        )
+        self._acq = acq
+        deadline = time.monotonic() + (timeout_s or RECORD_TIMEOUT_S)
         try:
-            status, reason = recording.run(stop, timeout_s or RECORD_TIMEOUT_S, self._abort)
+            while acq.wait(0.1) is None:
+                if stop.is_set():
+                    acq.abort(f"stopped by the operator after {acq.snapshot().cycles} cycles")
+                elif self._abort.is_set():
+                    acq.abort(f"the station was closed after {acq.snapshot().cycles} cycles")
+                elif time.monotonic() > deadline:
+                    acq.abort(f"{cycles} cycles were not done within {timeout_s or RECORD_TIMEOUT_S:g} s")
+            result = acq.result
         finally:
+            self._last_trace = self._acq_trace(acq)
             self._acq = None
-            self._lost = recording.lost
-            writer.update_wire(recording.wire_stats())
-            writer.close(status, reason, cycles=recording.cycles)
-            self._last_trace = recording.trace()
-            if self._lost is None and not self._closing:
-                self._start_monitor()
-        return RecordResult(writer.path, status, reason, recording.stored, recording.cycles)
+        if result.status != "ok" and not self._answers():
+            self._lost = result.reason
+        if self._lost is None and not self._closing:
+            self._start_monitor()
+        return RecordResult(result.path, result.status, result.reason, result.n_samples, result.cycles)
 
-    def _acq_trace(self, acq) -> Trace:
-        return acq.trace()
+    def recording_state(self) -> tuple[str, str]:
+        """(state, message) of the recording in progress ("reconnecting", ...), else ("", "")."""
+        acq = self._acq
+        if acq is None:
+            return "", ""
+        snap = acq.snapshot()
+        return snap.state, snap.message
+
+    def _answers(self) -> bool:
+        """Does the rig still answer after a run that did not end well?"""
+        try:
+            self._client.ping()
+        except StationError:
+            return False
+        return True
+
+    @staticmethod
+    def _acq_trace(acq) -> Trace:
+        snap = acq.snapshot()
+        return Trace(
+            disp_mm=snap.disp_mm_history, force_n=snap.force_n_history,
+            direction=snap.direction_history, cycles=snap.cycles, state=int(snap.direction),
+        )
 
 
 #: a recording that never completes its cycles stops after this long (s)
 RECORD_TIMEOUT_S = 600.0
-#: rows kept for the live display of a recording (the file keeps them all)
+#: samples of a recording kept for the live display (the file keeps them all)
 DISPLAY_ROWS = 20000
-
-
-class _Recording:
-    """One run's acquisition loop: every valid sample to the writer, a snapshot for display.
-
-    Runs in the caller's thread (a worker); :meth:`trace` may be called from any thread.
-    """
-
-    def __init__(self, client, writer, calibration, cycles: int) -> None:
-        from station.acquire.pipeline import SampleProcessor
-
-        self.client = client
-        self.writer = writer
-        self.cycles_wanted = cycles
-        self.processor = SampleProcessor(calibration)
-        self.lost: str | None = None
-        self.stored = 0
-        self._rows: deque = deque()
-        self._n_display = 0
-        self._lock = threading.Lock()
-
-    @property
-    def cycles(self) -> int:
-        return self.processor.segmenter.cycles
-
-    def run(
-        self, stop: threading.Event, timeout_s: float, abort: threading.Event | None = None
-    ) -> tuple[str, str]:
-        from station.acquire.segment import REST
-
-        deadline = time.monotonic() + timeout_s
-        seg = self.processor.segmenter
-        try:
-            self.processor.new_stream()
-            self.client.start()
-            while True:
-                block = self.client.read(0.1)
-                self._store(block)
-                if self.cycles >= self.cycles_wanted and seg.direction == REST:
-                    break
-                if stop.is_set():
-                    return "aborted", f"stopped by the operator after {self.cycles} cycles"
-                if abort is not None and abort.is_set():
-                    return "aborted", f"the station was closed after {self.cycles} cycles"
-                if time.monotonic() > deadline:
-                    return "aborted", f"no {self.cycles_wanted} cycles within {timeout_s:g} s"
-            self.client.stop()
-            self._store(self.client.read(0.0))
-        except StationError as exc:
-            if not isinstance(exc, (TransportError, DeviceError)):
-                raise
-            self.lost = exc.message
-            try:
-                self.writer.add_event("disconnect", exc.message[:240])
-            except StationError:
-                pass
-            return "aborted", f"the rig was disconnected: {exc.message}"
-        return "ok", ""
-
-    def _store(self, block) -> None:
-        processed = self.processor.process(block)
-        rows = processed.rows
-        if len(rows):
-            self.writer.append(rows)
-            self.stored += len(rows)
-            with self._lock:
-                self._rows.append(rows[["disp_mm", "force_n", "direction"]].copy())
-                self._n_display += len(rows)
-                while self._n_display - len(self._rows[0]) > DISPLAY_ROWS:
-                    self._n_display -= len(self._rows.popleft())
-        for event in processed.events:
-            self.writer.add_event(event.kind, event.detail, time_s=event.time_s, seq=event.seq)
-        self.writer.flush_if_due()
-
-    def wire_stats(self) -> dict[str, int]:
-        dec = self.client.stats
-        seq = self.processor.tracker.stats
-        return {"frames": dec.frames, "corrupt": dec.corrupt, "garbage_bytes": dec.garbage_bytes,
-                "missing": seq.missing, "gaps": seq.gaps, "resets": seq.resets}
-
-    def trace(self) -> Trace:
-        with self._lock:
-            parts = list(self._rows)
-        if not parts:
-            return Trace()
-        rows = np.concatenate(parts)
-        seg = self.processor.segmenter
-        return Trace(
-            disp_mm=rows["disp_mm"].astype(float), force_n=rows["force_n"].astype(float),
-            direction=rows["direction"].astype("i1"), cycles=seg.cycles, state=int(seg.direction),
-        )

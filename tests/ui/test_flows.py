@@ -21,7 +21,7 @@ from station.workflow.virtual import HEADLESS_PACE, VirtualBench
 
 def _app(runs_dir, *, plan=None, start="batch", faults=None) -> StationApp:
     virtual = VirtualBench(seed=1, time_scale=3.0, pace=HEADLESS_PACE, faults=faults)
-    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [])
+    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=1.5)
     return StationApp(bench, plan=plan, start=start)
 
 
@@ -166,13 +166,31 @@ async def _test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
-        await _until(
-            pilot, lambda: any("disconnected" in m for m in _messages(app)), timeout_s=20,
-            what="the disconnect notification",
-        )
-        assert app.runner.phase is Phase.REVIEW  # the partial run is there to look at
-        assert not any("Traceback" in m for m in _messages(app))
+        await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
+        await _until(pilot, lambda: "lost" in str(app.screen.query_one("RigStatus").render()),
+                     what="the status line to say so")
+        messages = _messages(app)
+        assert any("disconnected" in m for m in messages), messages
+        assert not any("Traceback" in m for m in messages)
     (path,) = (runs / "unplug").glob("*.h5")
     run = load_run(path)
-    assert run.status == "aborted" and "disconnected" in run.meta["status_reason"]
+    assert run.status in ("aborted", "failed") and "disconnected" in run.meta["status_reason"]
     assert len(run.data) > 0
+
+
+def test_rig_back_within_the_run_continues_it(tmp_path, quick_pilot):
+    asyncio.run(_test_rig_back_within_the_run_continues_it(tmp_path))
+
+
+async def _test_rig_back_within_the_run_continues_it(tmp_path):
+    runs = tmp_path / "runs"
+    app = _app(runs, plan=_one_profile(cycles=2, name="blip"), faults="disconnect_at=3s,down_s=0.3")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("enter")
+        await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
+    (path,) = (runs / "blip").glob("*.h5")
+    run = load_run(path)
+    assert run.status == "ok"
+    kinds = set(run.events["kind"]) if len(run.events) else set()
+    assert {"disconnect", "reconnect"} <= kinds

@@ -56,6 +56,7 @@ class BatchScreen(StationScreen):
         super().__init__()
         self._stop = threading.Event()
         self._busy = False
+        self._warned = False
         self._estimate = None
 
     def compose_body(self) -> ComposeResult:
@@ -141,6 +142,19 @@ class BatchScreen(StationScreen):
             return
         trace = self.bench.trace()
         self._show_trace(trace)
+        state, message = self.bench.recording_state()
+        if state == "reconnecting":
+            self.query_one("#detail", Static).update(
+                f"[b red]Rig disconnected[/]: waiting for it to come back… ({message})"
+            )
+            if not self._warned:
+                self._warned = True
+                self.notify(
+                    "The rig stopped answering. Everything recorded is stored; plug it back in "
+                    "and the run continues.", title="Rig disconnected", severity="warning",
+                )
+        elif state == "running":
+            self._warned = False
 
     def _show_trace(self, trace) -> None:
         plan = self.app.plan
@@ -385,8 +399,9 @@ class BatchScreen(StationScreen):
             self.query_one("#detail", Static).update(summary)
         if result.status != "ok":
             self.notify(
-                f"{result.reason} The run is kept as '{result.status}'. "
-                "Reconnect the rig (screen 1), then r retakes this cut.",
+                f"{result.reason[:1].upper()}{result.reason[1:]}. Every sample received is kept "
+                f"in the run (status '{result.status}'). Reconnect the rig if needed (screen 1); "
+                "r retakes this cut.",
                 title="Recording stopped",
                 severity="warning",
                 timeout=12,
