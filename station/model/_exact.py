@@ -47,28 +47,36 @@ def kerf_offset(points: np.ndarray, kerf_mm: float) -> np.ndarray:
     return out
 
 
-def _circle_segment(center, radius2, a, b):
-    """Parameters lam in [0, 1] (two roots, NaN if none) where |a + lam (b - a) - center|^2 = r^2."""
-    e = b - a
-    f = a - center
-    qa = (e * e).sum(-1)
-    qb = 2 * (f * e).sum(-1)
-    qc = (f * f).sum(-1) - radius2
+def _circle_hits(cu, cs, r2, au, as_, bu, bs):
+    """Roots lam in [0, 1] of |a + lam (b - a) - c|^2 = r^2 (broadcast arrays, per component).
+
+    Returns (index tuple of the hits in the broadcast shape, lam at the hits), both roots.
+    """
+    eu, es = bu - au, bs - as_
+    fu, fs = au - cu, as_ - cs
+    qa = eu * eu + es * es
+    qb = 2 * (fu * eu + fs * es)
+    qc = fu * fu + fs * fs - r2
     disc = qb * qb - 4 * qa * qc
+    shape = np.broadcast(qa, qb, qc).shape
+    hits, lams = [], []
     with np.errstate(invalid="ignore", divide="ignore"):
-        root = np.sqrt(disc)
-        l1 = (-qb - root) / (2 * qa)
-        l2 = (-qb + root) / (2 * qa)
-    ok1 = (disc >= 0) & (l1 >= 0) & (l1 <= 1)
-    ok2 = (disc >= 0) & (l2 >= 0) & (l2 <= 1)
-    return np.where(ok1, l1, np.nan), np.where(ok2, l2, np.nan)
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        for sign in (-1.0, 1.0):
+            lam = np.broadcast_to((-qb + sign * root) / (2 * qa), shape)
+            ok = (lam >= 0) & (lam <= 1)
+            idx = np.nonzero(ok)
+            hits.append(idx)
+            lams.append(lam[idx])
+    index = tuple(np.concatenate([h[k] for h in hits]) for k in range(len(shape)))
+    return index, np.concatenate(lams)
 
 
-def _angle_between(p, frm, to):
-    """Signed angle (rad, CCW in (u, s)) rotating ``frm`` onto ``to`` about ``p``."""
-    v = frm - p
-    w = to - p
-    return np.arctan2(v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0], (v * w).sum(-1))
+def _angle(pu, ps, fu, fs, tu, ts):
+    """Signed angle (rad, CCW in (u, s)) rotating point f onto point t about p."""
+    vu, vs = fu - pu, fs - ps
+    wu, ws = tu - pu, ts - ps
+    return np.arctan2(vu * ws - vs * wu, vu * wu + vs * ws)
 
 
 def exact_contact(arm: Arm, profile_points: np.ndarray, d_mm: np.ndarray, *, kerf_mm: float = 0.0) -> Contact:
@@ -98,49 +106,68 @@ def exact_contact(arm: Arm, profile_points: np.ndarray, d_mm: np.ndarray, *, ker
     shift = np.stack([np.zeros(n_d), d_mm], axis=1)[:, None, :]
     A = seg_a[idx] - shift  # (D, W, 2) in the arm frame
     B = seg_b[idx] - shift
+    tip = [tuple(p) for p in tip]
 
+    Au, As, Bu, Bs = A[..., 0], A[..., 1], B[..., 0], B[..., 1]
+    pu, ps = pivot
+    lo_ok, hi_ok = -1e-12, amax + 1e-12
+    rows_l, ang_l, pt_l, tan_l = [], [], [], []
+
+    # (a) a tip vertex on a profile segment (the touched face is the profile's).
+    for vu, vs in tip:
+        (r, w), lam = _circle_hits(pu, ps, (vu - pu) ** 2 + (vs - ps) ** 2, Au, As, Bu, Bs)
+        keep = valid[r, w]
+        r, w, lam = r[keep], w[keep], lam[keep]
+        xu = Au[r, w] + lam * (Bu[r, w] - Au[r, w])
+        xs = As[r, w] + lam * (Bs[r, w] - As[r, w])
+        th = _angle(pu, ps, vu, vs, xu, xs)
+        ok = (th >= lo_ok) & (th <= hi_ok)
+        r, w, th, xu, xs = r[ok], w[ok], th[ok], xu[ok], xs[ok]
+        rows_l.append(r)
+        ang_l.append(th)
+        pt_l.append(np.column_stack([xu, xs + d_mm[r]]))
+        tan_l.append(np.column_stack([Bu[r, w] - Au[r, w], Bs[r, w] - As[r, w]]))
+
+    # (b) a profile vertex on a tip segment (the touched face is the tip's).
+    Qu = np.concatenate([Au, Bu[:, -1:]], axis=1)
+    Qs = np.concatenate([As, Bs[:, -1:]], axis=1)
+    qvalid = np.concatenate([valid, valid[:, -1:]], axis=1)
+    r2q = (Qu - pu) ** 2 + (Qs - ps) ** 2
+    for (au, as_), (bu, bs) in ((tip[0], tip[1]), (tip[1], tip[2])):
+        (r, w), lam = _circle_hits(pu, ps, r2q, au, as_, bu, bs)
+        keep = qvalid[r, w]
+        r, w, lam = r[keep], w[keep], lam[keep]
+        yu = au + lam * (bu - au)
+        ys = as_ + lam * (bs - as_)
+        th = _angle(pu, ps, yu, ys, Qu[r, w], Qs[r, w])
+        ok = (th >= lo_ok) & (th <= hi_ok)
+        r, w, th = r[ok], w[ok], th[ok]
+        c, s = np.cos(th), np.sin(th)
+        du, ds = bu - au, bs - as_
+        rows_l.append(r)
+        ang_l.append(th)
+        pt_l.append(np.column_stack([Qu[r, w], Qs[r, w] + d_mm[r]]))
+        tan_l.append(np.column_stack([du * c - ds * s, du * s + ds * c]))
+
+    rows = np.concatenate(rows_l)
+    ang = np.concatenate(ang_l)
+    pts_c = np.concatenate(pt_l)
+    tans = np.concatenate(tan_l)
     best = np.full(n_d, -np.inf)
     best_point = np.full((n_d, 2), np.nan)
     best_tan = np.full((n_d, 2), np.nan)
-
-    # (a) a tip vertex on a profile segment.
-    for v in tip:
-        r2 = ((v - pivot) ** 2).sum()
-        for lam in _circle_segment(pivot, r2, A, B):
-            x = A + np.nan_to_num(lam)[..., None] * (B - A)
-            th = _angle_between(pivot, v, x)
-            th = np.where(valid & np.isfinite(lam) & (th >= -1e-12) & (th <= amax + 1e-12), th, -np.inf)
-            k = np.argmax(th, axis=1)
-            cand = th[np.arange(n_d), k]
-            better = cand > best
-            best = np.where(better, cand, best)
-            seg_dir = (B - A)[np.arange(n_d), k]
-            best_tan = np.where(better[:, None], seg_dir, best_tan)
-            best_point = np.where(better[:, None], x[np.arange(n_d), k] + shift[:, 0, :], best_point)
-
-    # (b) a profile vertex on a tip segment (the contact face is the tip's).
-    Qs = np.concatenate([A, B[:, -1:, :]], axis=1)
-    qvalid = np.concatenate([valid, valid[:, -1:]], axis=1)
-    r2 = ((Qs - pivot) ** 2).sum(-1)
-    for ta, tb in ((tip[0], tip[1]), (tip[1], tip[2])):
-        for lam in _circle_segment(pivot, r2, ta, tb):
-            y = ta + np.nan_to_num(lam)[..., None] * (tb - ta)
-            th = _angle_between(pivot, y, Qs)
-            th = np.where(qvalid & np.isfinite(lam) & (th >= -1e-12) & (th <= amax + 1e-12), th, -np.inf)
-            k = np.argmax(th, axis=1)
-            cand = th[np.arange(n_d), k]
-            better = cand > best
-            best = np.where(better, cand, best)
-            safe = np.where(np.isfinite(cand), cand, 0.0)
-            c, s = np.cos(safe), np.sin(safe)
-            du, ds = tb - ta
-            face = np.stack([du * c - ds * s, du * s + ds * c], axis=1)
-            best_tan = np.where(better[:, None], face, best_tan)
-            best_point = np.where(better[:, None], Qs[np.arange(n_d), k] + shift[:, 0, :], best_point)
+    if rows.size:
+        # The largest touching angle per displacement (stable: the first event on ties).
+        order = np.lexsort((-np.arange(len(rows)), ang, rows))
+        last = np.r_[rows[order][1:] != rows[order][:-1], True]
+        pick = order[last]
+        best[rows[pick]] = ang[pick]
+        best_point[rows[pick]] = pts_c[pick]
+        best_tan[rows[pick]] = tans[pick]
 
     # The tip at amax must be clear of the region, else the spring's range is exceeded.
     poly = CubicPath.polyline(pts)
-    end_tip = rotate(np.vstack([tip, arm.tip_samples(505)])[None], arm.pivot, np.full((n_d, 1), amax))
+    end_tip = rotate(np.vstack([tip, arm.tip_samples(127)])[None], arm.pivot, np.full((n_d, 1), amax))
     exceed = poly.contains(end_tip[..., 0] + 1e-9, end_tip[..., 1] + d_mm[:, None]).any(axis=1)
     status = np.where(exceed, EXCEED, np.where(np.isfinite(best), CONTACT, NO_CONTACT))
     tan = best_tan / np.hypot(best_tan[:, 0], best_tan[:, 1])[:, None]
