@@ -23,6 +23,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--time-col", help="name of the time column (s; found by name if omitted)")
     parser.add_argument("--rate", type=float, default=100.0, metavar="SPS",
                         help="rows per second when the file has no time column (default 100)")
+    parser.add_argument("--rig", choices=["mechanism", "side-spring", "base-spring"], default=None,
+                        help="what was measured (default: side-/base-spring with --spring, else mechanism)")
+    parser.add_argument("--spring", metavar="SPEC", help="spring under test: side:1.2 or base:20x1.4")
     parser.add_argument("--keep-sign", action="store_true",
                         help="keep signs as in the file (default: make pressing positive)")
 
@@ -38,6 +41,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--cut must be 1 or more")
     if not args.rate > 0:
         raise UsageError("--rate must be positive")
+    from station.cli.acquire import parse_spring
+
+    spring = parse_spring(args.spring) if args.spring else None
+    rig = args.rig or (f"{spring['kind']}-spring" if spring else "mechanism")
+    if spring and rig != f"{spring['kind']}-spring":
+        raise UsageError(f"--rig {rig} does not match --spring {args.spring}")
     config = StationConfig.load()
     opts = ImportOptions(
         force_col=args.force_col, force_unit=args.force_unit, disp_col=args.disp_col,
@@ -47,6 +56,7 @@ def run(args: argparse.Namespace) -> int:
     path = import_file(
         src, args.runs_dir or config.runs_dir, sample=args.sample, batch=args.batch, cut=args.cut,
         operator=args.operator if args.operator is not None else config.operator, opts=opts,
+        rig=rig, spring=spring,
     )
     print(path)
     return 0

@@ -80,3 +80,12 @@ def test_import_force_unit_option(tmp_path, capsys, unit):
                  "--disp-unit", "mm", "--runs-dir", str(tmp_path / "r")]) == 0
     run = load_run(last_line(capsys.readouterr().out))
     assert run.data["force_n"].max() > 0
+
+
+def test_import_a_spring_test(tmp_path, capsys):
+    src = tmp_path / "spring.csv"
+    src.write_text("Extension (mm),Load (N)\n0,0\n0.5,0.6\n1.0,1.2\n0.5,0.6\n0,0\n")
+    assert main(["import", str(src), "--spring", "side:1.0", "--runs-dir", str(tmp_path / "r")]) == 0
+    run = load_run(last_line(capsys.readouterr().out))
+    assert run.meta["rig"] == "side-spring" and run.spring == {"kind": "side", "thickness_mm": 1.0}
+    assert run.data["force_n"].max() == pytest.approx(1.2)
