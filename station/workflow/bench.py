@@ -171,6 +171,7 @@ class Bench:
         from station.acquire.transport import open_transport
 
         self.disconnect()
+        port = port or self.port
         if self.virtual is not None and (port is None or port == self.port):
             port = self.virtual.start()
         elif port is None:
