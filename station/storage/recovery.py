@@ -92,6 +92,7 @@ def _rewrite_closed(path: Path) -> int:
                 last = dst[layout.WIRE_LOG][-1]
                 for name in layout.WIRE_FIELDS:
                     attrs[f"wire_{name}"] = np.int64(last[name])
+                    data.attrs[f"wire_{name}"] = np.int64(last[name])
         attrs["n_samples"] = np.int64(n)
         attrs.create("recovered_time", utc_now_iso(), dtype=h5py.string_dtype("utf-8"))
     with open(tmp, "rb") as fh:

@@ -293,8 +293,10 @@ class RunWriter:
                 attrs["n_samples"] = self._n_rows
                 if cycles is not None:
                     attrs["cycles"] = int(cycles)
+                data_attrs = self._h5[layout.DATA].attrs
                 for name, value in self._wire.items():
                     attrs[f"wire_{name}"] = value
+                    data_attrs[f"wire_{name}"] = value  # beside the data too, for viewers
                 self._h5.flush()
                 if self._durable:
                     os.fsync(self._lock_fd)
@@ -402,6 +404,8 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     data.attrs["displacement_indices"] = np.int64(0)
     data.attrs["raw_counts"] = np.int64(1 if source == "rig" or source.startswith("rig") else 0)
     data.attrs["has_contact"] = np.int64(bool(has_contact))
+    for name in layout.WIRE_FIELDS:
+        data.attrs[f"wire_{name}"] = np.int64(0)
     for name, dtype, ds_name, units in layout.COLUMNS:
         ds = data.create_dataset(
             ds_name, shape=(0,), maxshape=(None,), dtype=dtype,

@@ -37,6 +37,7 @@ def test_round_trip_keeps_every_row_and_the_layout(tmp_path):
         assert data.attrs["signal"] == "force" and data.attrs["axes"] == "displacement"
         assert data["force"].attrs["units"] == "N" and data["displacement"].attrs["units"] == "mm"
         assert data["force"].compression == "gzip" and data["force"].chunks
+        assert data.attrs["wire_corrupt"] == 3 and h5["entry"].attrs["wire_frames"] == 1500
 
 
 def test_dataframe_carries_metadata(tmp_path):
