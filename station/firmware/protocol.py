@@ -17,6 +17,8 @@
 #   a0 i16 force counts, a1 i16 pot wiper counts, a2 i16 pot supply counts, flags u8
 #   (bit 0: contact closed, bit 1: a2 measured in this frame rather than repeated).
 # Every other frame type carries ASCII "key=value;key=value" text.
+# CircuitPython's struct module (MicroPython's) has pack_into/unpack_from with the "<"
+# prefix and the I, h and B codes used here; ints stay below 2**30 so they are small ints.
 
 import struct
 

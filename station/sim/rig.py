@@ -479,6 +479,11 @@ class VirtualRig:
         """The device path (a symlink to the current pty; stable across disconnects)."""
         return str(self.link.link_path)
 
+    @property
+    def slave_path(self) -> str:
+        """The pty's own slave device (/dev/pts/N); changes when a fault disconnects the rig."""
+        return self.link.slave_path
+
     def now_s(self) -> float:
         """The rig's clock: seconds since it was created (what ``t0_s`` of a source means)."""
         return self.clock.now_s()
