@@ -6,6 +6,8 @@ import re
 from datetime import datetime, timezone
 from pathlib import Path
 
+from station.errors import StorageError
+
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 MAX_ID_CHARS = 64
 
@@ -36,5 +38,5 @@ def batch_dir(runs_dir: str | Path, batch: str) -> Path:
     root = Path(runs_dir)
     folder = root / safe_id(batch, fallback="default")
     if folder.resolve().parent != root.resolve():  # belt and braces: safe_id already ensures it
-        raise ValueError(f"batch folder {folder} escapes {root}")
+        raise StorageError(f"batch folder {folder} escapes {root}")
     return folder
