@@ -163,8 +163,8 @@ class RunWriter:
             h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=CHUNK_CACHE_BYTES, rdcc_w0=1.0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
+        lock_fd = -1
         try:
-            _limit_metadata_cache(h5)
             _build(
                 h5,
                 sample=sample, batch=safe_id(batch, fallback="default"), cut=cut,
@@ -181,6 +181,8 @@ class RunWriter:
             os.unlink(part)
         except Exception as exc:
             h5.close()
+            if lock_fd >= 0:
+                os.close(lock_fd)
             part.unlink(missing_ok=True)
             if isinstance(exc, StorageError):
                 raise
@@ -417,17 +419,6 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     for path, dtype in ((layout.EVENTS, layout.EVENT_DTYPE), (layout.WIRE_LOG, layout.WIRE_DTYPE)):
         h5.create_dataset(path, shape=(0,), maxshape=(None,), dtype=dtype, chunks=(256,))
     h5.flush()
-
-
-def _limit_metadata_cache(h5: h5py.File, max_bytes: int = 4 * 1024 * 1024) -> None:
-    """Cap HDF5's metadata cache (32 MiB by default, grown on demand): an append-only run
-    needs little of it, and the cap keeps the writer's memory flat however long the run."""
-    config = h5.id.get_mdc_config()
-    config.set_initial_size = True
-    config.initial_size = min(config.initial_size, max_bytes)
-    config.min_size = min(config.min_size, max_bytes)
-    config.max_size = max_bytes
-    h5.id.set_mdc_config(config)
 
 
 def _link_unique(part: Path, folder: Path, stem: str) -> Path:
