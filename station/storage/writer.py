@@ -404,7 +404,7 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     data.attrs["signal"] = "force"
     data.attrs["axes"] = "displacement"
     data.attrs["displacement_indices"] = np.int64(0)
-    data.attrs["raw_counts"] = np.int64(1 if source == "rig" or source.startswith("rig") else 0)
+    data.attrs["raw_counts"] = np.int64(0 if source.startswith("import") else 1)
     data.attrs["has_contact"] = np.int64(bool(has_contact))
     for name in layout.WIRE_FIELDS:
         data.attrs[f"wire_{name}"] = np.int64(0)
