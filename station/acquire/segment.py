@@ -19,7 +19,6 @@ NaN (pot unplugged) keep the current label.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,7 +43,6 @@ class Segmenter:
         self._extreme = math.nan  # running max while pressing, min while releasing
         self._anchor = math.nan  # where the current still window began (mm)
         self._anchor_t = math.nan
-        self._window: deque[tuple[float, float]] = deque()
         self._last_press_stroke = 0
 
     def label(self, time_s: np.ndarray, disp_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
