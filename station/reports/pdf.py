@@ -7,6 +7,8 @@ drawing, FD overlay, metrics table, flags), one per spring family.
 from __future__ import annotations
 
 import datetime as _dt
+import html as htmllib
+import re
 import textwrap
 from pathlib import Path
 from typing import Sequence
@@ -16,7 +18,7 @@ from matplotlib.figure import Figure
 
 from station import __version__
 from station.model.batch import ProfileSummary
-from station.reports import figures
+from station.reports import figures, html
 from station.reports.collect import BatchData, SpringFamily
 
 A4_IN = (8.27, 11.69)
@@ -32,13 +34,16 @@ def _fmt(v: object, digits: int = 3) -> str:
     return "—" if f != f else f"{f:.{digits}f}"
 
 
-def _table(ax, header: Sequence[str], rows: Sequence[Sequence[str]], *, font: float = 7.0) -> None:
+def _table(ax, header: Sequence[str], rows: Sequence[Sequence[str]], *, font: float = 7.0,
+           align: str = "right") -> None:
     ax.set_axis_off()
     if not rows:
         return
+    first = 0.3 if len(header) > 2 else 0.5
+    widths = [first] + [(1.0 - first) / (len(header) - 1)] * (len(header) - 1)
     t = ax.table(cellText=[[figures.label(c) for c in r] for r in rows],
                  colLabels=[figures.label(h) for h in header], loc="upper center",
-                 cellLoc="right", colLoc="right")
+                 cellLoc=align, colLoc=align, colWidths=widths)
     t.auto_set_font_size(False)
     t.set_fontsize(font)
     t.scale(1.0, 1.25)
@@ -84,18 +89,26 @@ def _cover(data: BatchData) -> Figure:
                      _fmt(g.mean if g else None, 2),
                      ", ".join(d.label for d in p.deviations) or "—",
                      "—" if p.passed is None else ("PASS" if p.passed else "FAIL")])
-    ax = fig.add_axes((0.07, 0.55, 0.86, 0.35))
+    ax = fig.add_axes((0.07, 0.66, 0.86, 0.24))
     _table(ax, ["Profile", "Cuts", "Peak force (N)", "RMSE/peak", "Gain a", "Deviating", "Verdict"], rows)
     flags = list(data.summary.flags) or ["No flags: every cut agrees with its siblings."]
-    _text(fig.add_axes((0.07, 0.06, 0.86, 0.46)), ["Flags:"] + [f"• {f}" for f in flags] +
+    _text(fig.add_axes((0.07, 0.30, 0.86, 0.34)), ["Flags:"] + [f"• {f}" for f in flags] +
           ([""] + ["Not included:"] + [f"• {s}" for s in data.skipped] if data.skipped else []))
+    prov = [[k, _plain(v)] for k, v in html.provenance_pairs(data)]
+    _table(fig.add_axes((0.07, 0.04, 0.86, 0.24)), ["Provenance", ""], prov, font=6.5, align="left")
     return fig
+
+
+def _plain(fragment: str) -> str:
+    """Text of an HTML table cell from :mod:`station.reports.html` (for the PDF)."""
+    text = re.sub(r"<br\s*/?>", "; ", fragment)
+    return htmllib.unescape(re.sub(r"<[^>]+>", "", text))
 
 
 def _profile_page(p: ProfileSummary, mechanism: object | None) -> Figure:
     fig = _page(f"Profile {p.name}", f"{p.n_cuts} cut(s)"
                 + ("" if p.passed is None else f" · verdict {'PASS' if p.passed else 'FAIL'}"))
-    figures.draw_profile(fig.add_axes((0.08, 0.60, 0.20, 0.30)), mechanism)
+    figures.draw_profile(fig.add_axes((0.08, 0.60, 0.20, 0.27)), mechanism)
     figures.draw_overlay(fig.add_axes((0.37, 0.60, 0.56, 0.30)), p)
     header = ["Metric"] + [f"Cut {c.label}" for c in p.cuts] + ["Mean", "SD"]
     rows = [[s.label + (f" ({s.unit})" if s.unit else "")] + [_fmt(v) for v in s.values]
