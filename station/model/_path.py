@@ -129,7 +129,7 @@ class CubicPath:
         """
         s = np.asarray(s, dtype=float)
         lo, hi = self.node_s[0], self.node_s[-1]
-        up = self._u_inside(np.clip(s, lo, hi))
+        up = self._u_inside(np.minimum(np.maximum(s, lo), hi))
         return np.maximum(np.asarray(u) - up, np.maximum(s - hi, lo - s))
 
     def _linear(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
@@ -145,24 +145,27 @@ class CubicPath:
         """u of the path at ``s`` within [s_first, s_last] (monotone paths)."""
         s0, u0, slope, any_curved = self._linear()
         k = np.searchsorted(self.node_s, s, side="right") - 1
-        np.clip(k, 0, self.n_segments - 1, out=k)
+        np.maximum(k, 0, out=k)
+        np.minimum(k, self.n_segments - 1, out=k)
         u = u0[k] + (s - s0[k]) * slope[k]
         if any_curved:
             curved = ~self.straight[k]
             if np.any(curved):
-                kc, sc = k[curved], s[curved]
-                ds = self.p1[kc, 1] - self.p0[kc, 1]
-                tc = np.clip((sc - self.p0[kc, 1]) / np.where(ds > 0, ds, 1.0), 0.0, 1.0)
-                tc = _solve_monotone_s(self, kc, sc, tc)
-                u[curved] = self.point(kc, tc)[..., 0]
+                kc = k[curved]
+                tc = _solve_monotone_s(self, kc, s[curved])
+                u[curved] = self._u_cubic(kc, tc)
         return u
+
+    def _u_cubic(self, k: np.ndarray, t: np.ndarray) -> np.ndarray:
+        mt = 1.0 - t
+        return (mt * mt * mt) * self.p0[k, 0] + (3 * mt * mt * t) * self.c1[k, 0] + (3 * mt * t * t) * self.c2[k, 0] + (t * t * t) * self.p1[k, 0]
 
     # --- region test --------------------------------------------------------------------
     def u_at(self, s: np.ndarray) -> np.ndarray:
         """u of the path at ``s`` (monotone paths only); NaN outside [s_first, s_last]."""
         s = np.asarray(s, dtype=float)
         lo, hi = self.node_s[0], self.node_s[-1]
-        u = self._u_inside(np.clip(s, lo, hi))
+        u = self._u_inside(np.minimum(np.maximum(s, lo), hi))
         return np.where((s < lo) | (s > hi), np.nan, u)
 
     def contains(self, u: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -224,24 +227,36 @@ def _s_table(path: CubicPath) -> tuple[np.ndarray, np.ndarray, float]:
     return cached
 
 
-def _solve_monotone_s(path: CubicPath, k: np.ndarray, s: np.ndarray, t: np.ndarray) -> np.ndarray:
+def _s_cubic_coefficients(path: CubicPath) -> np.ndarray:
+    """Per segment (A, B, C, D) with s(t) = ((A t + B) t + C) t + D, cached, (E, 4)."""
+    cached = getattr(path, "_scoef_cache", None)
+    if cached is None:
+        a, b, c, d = path.p0[:, 1], path.c1[:, 1], path.c2[:, 1], path.p1[:, 1]
+        cached = np.stack([-a + 3 * b - 3 * c + d, 3 * a - 6 * b + 3 * c, -3 * a + 3 * b, a], axis=1)
+        object.__setattr__(path, "_scoef_cache", cached)
+    return cached
+
+
+def _solve_monotone_s(path: CubicPath, k: np.ndarray, s: np.ndarray) -> np.ndarray:
     """t in [0, 1] with s(t) = s on monotone cubic segments ``k``: a table guess, then Newton."""
     rank, s_flat, offset = _s_table(path)
-    key = s + rank[k] * offset
+    rk = rank[k]
+    key = s + rk * offset
     n1 = _TABLE_N + 1
-    j = np.clip(np.searchsorted(s_flat, key, side="right") - 1, rank[k] * n1, rank[k] * n1 + _TABLE_N - 1)
+    j = np.searchsorted(s_flat, key, side="right") - 1
+    j = np.minimum(np.maximum(j, rk * n1), rk * n1 + _TABLE_N - 1)
     s_a, s_b = s_flat[j], s_flat[j + 1]
-    frac = np.clip((key - s_a) / np.where(s_b > s_a, s_b - s_a, 1.0), 0.0, 1.0)
-    t = ((j - rank[k] * n1) + frac) / _TABLE_N
-    a, b, c, d = path.p0[k, 1], path.c1[k, 1], path.c2[k, 1], path.p1[k, 1]
-    A = -a + 3 * b - 3 * c + d
-    B = 3 * a - 6 * b + 3 * c
-    C = -3 * a + 3 * b
+    span = s_b - s_a
+    frac = np.minimum(np.maximum((key - s_a) / np.where(span > 0, span, 1.0), 0.0), 1.0)
+    t = ((j - rk * n1) + frac) * (1.0 / _TABLE_N)
+    coef = _s_cubic_coefficients(path)[k]
+    A, B, C, D = coef[:, 0], coef[:, 1], coef[:, 2], coef[:, 3] - s
+    A3, B2 = 3 * A, 2 * B
     with np.errstate(divide="ignore", invalid="ignore"):
         for _ in range(3):
-            f = ((A * t + B) * t + C) * t + a - s
-            fp = (3 * A * t + 2 * B) * t + C
-            t = np.clip(np.where(fp > 0, t - f / fp, t), 0.0, 1.0)
+            f = ((A * t + B) * t + C) * t + D
+            fp = (A3 * t + B2) * t + C
+            t = np.minimum(np.maximum(np.where(fp > 0, t - f / fp, t), 0.0), 1.0)
     return t
 
 

@@ -78,10 +78,14 @@ class _PrunedGaps:
         self.samples = arm.tip_samples()
         self.tested_idx = tested_indices(len(self.samples))
         self.tested = self.samples[self.tested_idx]
-        self.radius = np.hypot(*(self.tested - np.asarray(arm.pivot)).T)
+        # Clearance lost per degree of rotation, per tested sample (mm/deg).
+        self.rate = self.lip * np.hypot(*(self.tested - np.asarray(arm.pivot)).T) * (np.pi / 180)
         n = len(d_mm)
+        # The two latest clearances of every (displacement, tested sample) and their angles.
         self.g = np.full((n, len(self.tested)), -np.inf)  # unknown: must be evaluated
         self.th = np.zeros((n, len(self.tested)))
+        self.g2 = np.full((n, len(self.tested)), -np.inf)
+        self.th2 = np.zeros((n, len(self.tested)))
         self.alive: tuple[np.ndarray, np.ndarray] | None = None
         seg = np.hypot(*np.diff(arm.tip, axis=0).T).sum()
         self.spacing = seg / (len(self.samples) - 1)
@@ -90,19 +94,31 @@ class _PrunedGaps:
         q = rotate(pts, self.pivot, np.deg2rad(theta_deg))
         return self.path.gap(q[:, 0], q[:, 1] + self.d[di])
 
-    def any_inside_all(self, theta_deg: np.ndarray) -> np.ndarray:
-        """Every displacement at ``theta_deg`` (full evaluation; the first three tests)."""
-        n = len(self.d)
-        rows = np.repeat(np.arange(n), len(self.tested))
-        cols = np.tile(np.arange(len(self.tested)), n)
-        g = self._gap_pairs(rows, self.tested[cols], theta_deg[rows]).reshape(n, -1)
-        better = np.abs(theta_deg[:, None] - self.th) >= 0  # always store the latest
-        self.g = np.where(better, g, self.g)
-        self.th = np.broadcast_to(theta_deg[:, None], self.g.shape).copy()
-        return (g <= ON_PATH_MM).any(axis=1)
+    def _store(self, r: np.ndarray, c: np.ndarray, g: np.ndarray, theta: np.ndarray) -> None:
+        self.g2[r, c] = self.g[r, c]
+        self.th2[r, c] = self.th[r, c]
+        self.g[r, c] = g
+        self.th[r, c] = theta
 
-    def _bound(self, rows, cols, theta_deg_rows) -> np.ndarray:
-        return self.g[rows, cols] - self.lip * self.radius[cols] * np.deg2rad(np.abs(theta_deg_rows - self.th[rows, cols]))
+    def any_inside_rows(self, rows_mask: np.ndarray, theta_deg: float) -> np.ndarray:
+        """All tested samples of the displacements in ``rows_mask`` at one angle (no pruning)."""
+        rows = np.flatnonzero(rows_mask)
+        q = rotate(self.tested[None, :, :], self.pivot, np.deg2rad(theta_deg))
+        g = self.path.gap(np.broadcast_to(q[..., 0], (len(rows), len(self.tested))), q[..., 1] + self.d[rows, None])
+        r = np.repeat(rows, len(self.tested))
+        c = np.tile(np.arange(len(self.tested)), len(rows))
+        self._store(r, c, g.ravel(), np.full(r.shape, float(theta_deg)))
+        out = np.zeros(len(self.d), dtype=bool)
+        out[rows] = (g <= ON_PATH_MM).any(axis=1)
+        return out
+
+    def _lower_bound(self, rows, cols, theta) -> np.ndarray:
+        """A lower bound of the clearance at ``theta`` from the two stored clearances."""
+        rate = self.rate[cols]
+        return np.maximum(
+            self.g[rows, cols] - rate * np.abs(theta - self.th[rows, cols]),
+            self.g2[rows, cols] - rate * np.abs(theta - self.th2[rows, cols]),
+        )
 
     def any_inside(self, active: np.ndarray, mid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """For every displacement (only ``active`` ones matter) at angle ``mid``."""
@@ -112,16 +128,20 @@ class _PrunedGaps:
             rows, cols = self.alive
             keep = active[rows]
             rows, cols = rows[keep], cols[keep]
-        # Drop pairs that cannot be inside anywhere in their bracket [lo, hi].
-        far = np.maximum(np.abs(lo[rows] - self.th[rows, cols]), np.abs(hi[rows] - self.th[rows, cols]))
-        never = self.g[rows, cols] - self.lip * self.radius[cols] * np.deg2rad(far) > ON_PATH_MM
+        # Drop pairs that cannot be inside anywhere in their bracket [lo, hi]: each stored
+        # clearance bounds the whole bracket by its value at the farther end.
+        rate = self.rate[cols]
+        lo_r, hi_r = lo[rows], hi[rows]
+        th1, th2 = self.th[rows, cols], self.th2[rows, cols]
+        b1 = self.g[rows, cols] - rate * np.maximum(np.abs(lo_r - th1), np.abs(hi_r - th1))
+        b2 = self.g2[rows, cols] - rate * np.maximum(np.abs(lo_r - th2), np.abs(hi_r - th2))
+        never = np.maximum(b1, b2) > ON_PATH_MM
         rows, cols = rows[~never], cols[~never]
         self.alive = (rows, cols)
-        need = self._bound(rows, cols, mid[rows]) <= ON_PATH_MM
+        need = self._lower_bound(rows, cols, mid[rows]) <= ON_PATH_MM
         r, c = rows[need], cols[need]
         g = self._gap_pairs(r, self.tested[c], mid[r])
-        self.g[r, c] = g
-        self.th[r, c] = mid[r]
+        self._store(r, c, g, mid[r])
         return np.bincount(r, weights=(g <= ON_PATH_MM), minlength=len(self.d)) > 0
 
     def scan_candidates(self, idx: np.ndarray, theta_deg: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -130,7 +150,9 @@ class _PrunedGaps:
         k = len(idx)
         # Lower bounds of |gap| at the scan angle for the tested samples: exact for the alive
         # pairs, from the stored clearance (which is then positive) for the dropped ones.
-        lb_t = self.g[idx] - self.lip * self.radius[None, :] * np.deg2rad(np.abs(theta_deg[:, None] - self.th[idx]))
+        rr = np.repeat(idx, len(self.tested))
+        cc = np.tile(np.arange(len(self.tested)), k)
+        lb_t = self._lower_bound(rr, cc, np.repeat(theta_deg, len(self.tested))).reshape(k, -1)
         alive = np.zeros(self.g.shape, dtype=bool)
         if self.alive is not None:
             alive[self.alive] = True
@@ -167,9 +189,12 @@ def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: "_PrunedGaps | 
     amax = arm.max_angle_deg
 
     if pruned is not None:
-        in_s = pruned.any_inside_all(np.zeros(n_d))
-        in_e = pruned.any_inside_all(np.full(n_d, amax))
-        in_m = pruned.any_inside_all(np.full(n_d, amax / 2))
+        # Only the tests that decide the branch: E matters only where M is inside, S where M
+        # is outside or E inside (the other values cannot change the outcome).
+        every = np.ones(n_d, dtype=bool)
+        in_m = pruned.any_inside_rows(every, amax / 2)
+        in_e = pruned.any_inside_rows(in_m, amax)
+        in_s = pruned.any_inside_rows(~in_m | in_e, 0.0)
     else:
         in_s = _any_inside(path, tested, pivot, np.zeros(n_d), d_mm)
         in_e = _any_inside(path, tested, pivot, np.full(n_d, amax), d_mm)
