@@ -143,4 +143,6 @@ def render_html(data: BatchData, *, table_file: str | None = None) -> str:
                                             table_file))
         toc.append((f"springs-{fam.kind}", f"{fam.kind.capitalize()} springs"))
         i += 1
+    sections.append(html.methods_section(i, data))
+    toc.append(("methods", "Methods"))
     return html.document(data, sections, toc)

@@ -12,7 +12,7 @@ these functions, so a run is read and interpreted the same way everywhere:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -340,10 +340,12 @@ def collect_batch(
         if limits:
             lim = limits.get(name, limits.get("*"))
         try:
-            profiles.append(summarize_profile(name, cuts, estimate=est, limits=lim, jnd=jnd))
+            summary = summarize_profile(name, cuts, estimate=est, limits=lim, jnd=jnd)
         except StationError as exc:
             skipped.append(f"{name}: not analysed ({exc})")
             continue
+        notes = tuple(_run_flags(r, lab) for r, lab in zip(members, labels))
+        profiles.append(replace(summary, flags=tuple(n for n in notes if n) + summary.flags))
         mechanisms[name] = mech
         profile_runs[name] = tuple(members)
 
@@ -379,6 +381,22 @@ def collect_batch(
         springs=tuple(families),
         skipped=tuple(skipped),
     )
+
+
+def _run_flags(run: Any, label: str) -> str:
+    """What the run file itself says a reader should know: a status other than ok, an
+    operator's flag or note."""
+    parts = []
+    status = str(run.meta.get("status") or "")
+    if status and status != "ok":
+        reason = run.meta.get("status_reason") or ""
+        parts.append(f"run status {status}" + (f" ({reason})" if reason else ""))
+    if run.meta.get("flagged"):
+        parts.append("flagged by the operator")
+    note = str(run.meta.get("note") or "").strip()
+    if note:
+        parts.append(f"note: {note}")
+    return f"cut {label}: " + "; ".join(parts) if parts else ""
 
 
 def _unique_labels(members: Sequence[Any]) -> list[str]:

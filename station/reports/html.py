@@ -57,6 +57,7 @@ figcaption b { color: var(--ink); }
 .none { background: var(--soft); color: var(--muted); }
 ul.flags { list-style: none; padding: 0; margin: .4rem 0 1rem; }
 ul.flags li { border-left: 4px solid var(--warn); background: var(--warnbg); padding: .4rem .7rem; margin: .3rem 0; font-size: .9rem; }
+ul.methods { padding-left: 1.1rem; font-size: .92rem; } ul.methods li { margin: .3rem 0; }
 ul.flags li.bad { border-color: var(--bad); background: var(--badbg); }
 p.ok { border-left: 4px solid var(--ok); background: var(--okbg); padding: .4rem .7rem; font-size: .9rem; }
 .muted { color: var(--muted); }
@@ -155,10 +156,20 @@ def _describe(v: Any) -> str:
     return str(v)
 
 
+def _when(iso: str) -> str:
+    try:
+        t = _dt.datetime.fromisoformat(iso.replace("Z", "+00:00"))
+    except ValueError:
+        return iso
+    if t.tzinfo is not None:
+        t = t.astimezone(_dt.timezone.utc)
+    return t.strftime("%Y-%m-%d %H:%M UTC")
+
+
 def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
     metas = [r.meta for r in data.runs]
-    starts = sorted(str(m.get("start_time")) for m in metas if m.get("start_time"))
-    ends = sorted(str(m.get("end_time")) for m in metas if m.get("end_time"))
+    starts = sorted(_when(str(m.get("start_time"))) for m in metas if m.get("start_time"))
+    ends = sorted(_when(str(m.get("end_time"))) for m in metas if m.get("end_time"))
     join = lambda xs: "<br>".join(esc(x) for x in xs) or '<span class="muted">not recorded</span>'  # noqa: E731
     statuses: dict[str, int] = {}
     for m in metas:
@@ -216,7 +227,7 @@ def summary_section(data: BatchData, n: Figures) -> str:
             pct(rmse.mean) if rmse else "—",
             num(gain.mean, 2) if gain else "—",
             num(hyst.mean, 2) if hyst else "—",
-            ", ".join(esc(d.label) for d in p.deviations) or "—",
+            ", ".join(f"cut {esc(d.label)}" for d in p.deviations) or "—",
             badge(p.passed),
         ])
     n_flags = sum(len(p.flags) for p in data.summary.profiles)
@@ -377,6 +388,36 @@ def document(data: BatchData, sections: Sequence[str], toc: Sequence[tuple[str, 
           "position. Methods: docs/analysis.md. CSV tables of every number in this report are in the "
           "same folder.</footer></main></body></html>\n"
     )
+
+
+def methods_section(i: int, data: BatchData) -> str:
+    """How the numbers were made, in a few lines (the full text is docs/analysis.md)."""
+    jnd = next((c.comparison.jnd for p in data.summary.profiles for c in p.cuts if c.comparison), None)
+    w = pct(jnd.weber if jnd else 0.10, 0)
+    floor = num(jnd.floor_n if jnd else 0.05, 2, "N")
+    items = [
+        "<b>Zero and resampling.</b> Displacement is measured from each run's rest position. Press "
+        "and release samples are averaged in bins centred on the estimator's grid (0.2 mm); a bin "
+        "without samples stays empty and is never interpolated.",
+        "<b>Comparison.</b> Press is compared with the estimate's forward curve, release with its "
+        "reverse curve, over the filled bins: RMSE (also relative to the estimate's peak), the largest "
+        "error and where, and the line measured = a·estimate + b (a: gradient difference, b: parallel "
+        "offset). Peaks and valleys (prominence ≥ 5 % of the force span) are paired within 1.5 mm.",
+        "<b>Hysteresis</b> is the area between press and release (N·mm). <b>Sticking</b>: predicted "
+        "where the estimated reverse force is negative, measured where the release force vanishes "
+        "while the press force does not.",
+        f"<b>Perceptibility.</b> A difference is perceptible when it exceeds the just-noticeable "
+        f"difference for force: {w} of the reference force (Weber fraction), and at least {floor}.",
+        "<b>Cuts.</b> Mean and SD (n − 1) across cuts per bin and per metric. A cut is flagged as "
+        "deviating when its distance to the mean of the other cuts exceeds three times their own "
+        "spread and 5 % of the peak.",
+        "<b>Springs.</b> k is the least-squares slope over the automatically chosen linear range "
+        "(contact onset and stiffening end left out), with the deflection zero at the fitted onset; "
+        "the correction factor is Σ(F_meas·F_sim)/Σ(F_sim²) against the FEA slope of the variant.",
+    ]
+    body = "".join(f"<li>{x}</li>" for x in items)
+    return (f'<section id="methods"><h2>{i}. Methods</h2><ul class="methods">{body}</ul>'
+            '<p class="meta">Full definitions: docs/analysis.md of Shape-Haptics Station.</p></section>')
 
 
 def provenance_section(data: BatchData, n: Figures) -> str:

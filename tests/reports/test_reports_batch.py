@@ -132,3 +132,16 @@ def test_a_broken_file_in_the_batch_is_listed_not_fatal(batch_dir, tmp_path):
     res = build_report(batch_dir, tmp_path / "out")
     assert any("broken.h5" in s for s in res.data.skipped)
     assert "broken.h5" in res.html.read_text()
+
+
+def test_run_status_and_operator_notes_become_flags(tmp_path):
+    from station.storage import set_run_note
+
+    runs = tmp_path / "runs"
+    paths = mechanism_batch(runs, batch="notes", samples=("A",))
+    set_run_note(paths[1], "burr on the left flank <b>", flagged=True)
+    res = build_report(runs / "notes", tmp_path / "out")
+    flags = res.data.summary.profiles[0].flags
+    assert any("cut 2" in f and "flagged by the operator" in f and "burr" in f for f in flags)
+    page = res.html.read_text()
+    assert "burr on the left flank &lt;b&gt;" in page and "Methods" in page
