@@ -14,12 +14,17 @@ import station.firmware
 FIRMWARE = Path(station.firmware.__file__).resolve().parent
 BOARD_FILES = ("boot.py", "code.py", "protocol.py")
 
-# Built-in modules of CircuitPython 9.x on the Adafruit Trinket M0 (SAMD21, a small build),
-# from the "Module Support Matrix" of the CircuitPython docs
+# Built-in modules of CircuitPython 9.x on the Adafruit Trinket M0 (SAMD21, a small build).
+# Source: the "Module Support Matrix" of the CircuitPython docs
 # (https://docs.circuitpython.org/en/stable/shared-bindings/support_matrix.html, row
-# "Adafruit Trinket M0") plus the language built-ins every build has (builtins, gc, micropython,
-# sys, array, collections). Not on this board: json, binascii, adafruit_bus_device (built in on
-# bigger boards only), typing, dataclasses, re, io, select, traceback.
+# "Adafruit Trinket M0") and the SAMD21 small-build defaults (CIRCUITPY_* ON for non-full
+# builds: board, busio, digitalio, math, microcontroller, os, struct, supervisor, time, ...),
+# plus the language built-ins of every build (builtins, gc, micropython, sys, array,
+# collections). Written from those pages; the matrix row itself was not re-read when this
+# list was made, so keep the firmware to the core of it (the firmware uses board, digitalio,
+# gc, supervisor, time, usb_cdc, struct, micropython). Not on this board: json, binascii,
+# adafruit_bus_device (built in on bigger boards only), typing, dataclasses, re, io, select,
+# traceback.
 TRINKET_M0_BUILTINS = frozenset({
     "analogio", "array", "board", "builtins", "busio", "collections", "digitalio", "gc", "math",
     "microcontroller", "micropython", "neopixel_write", "nvm", "os", "pwmio", "random", "rtc",
