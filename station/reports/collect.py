@@ -310,7 +310,9 @@ def collect_batch(
         except StationError as exc:
             skipped.append(f"{p.name}: {exc}")
     if not runs:
-        raise ReportError(f"{root} holds no readable run files (*.h5)")
+        batches = sorted(d.name for d in root.iterdir() if d.is_dir() and any(d.glob("*.h5")))
+        hint = f"; its sub-folders are batches: {', '.join(batches[:8])}" if batches else ""
+        raise ReportError(f"{root} holds no readable run files (*.h5){hint}")
 
     groups: dict[str, list[Any]] = {}
     spring_groups: dict[str, list[Any]] = {}
