@@ -432,7 +432,13 @@ def parse_fea_csv(text: str, *, source: str = "fea") -> FEACurve:
     ``Displacement (mm),Reaction Force (N)`` (the default units are mm and N). Rows before the
     header (study titles) are skipped; rows whose cells are not numbers end the table.
     """
-    rows = list(csv.reader(io.StringIO(text.lstrip("\ufeff"))))
+    text = text.lstrip("\ufeff")
+    head = text[:2000]
+    semicolons = head.count(";") > head.count(",") // 2 and head.count(";") > 0
+    delimiter = ";" if semicolons else ("\t" if head.count("\t") > head.count(",") else ",")
+    rows = list(csv.reader(io.StringIO(text), delimiter=delimiter))
+    if semicolons:  # European exports: semicolons between cells, decimal commas inside them
+        rows = [[c.replace(",", ".") for c in r] for r in rows]
     for h, row in enumerate(rows):
         low = [c.strip().lower() for c in row]
         di = next((i for i, c in enumerate(low) if "disp" in c or "deflection" in c), None)

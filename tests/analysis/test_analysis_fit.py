@@ -94,6 +94,13 @@ def test_fea_csv_units_and_errors():
         parse_fea_csv("Displacement (furlong),Force (N)\n0,0\n1,1\n")
 
 
+def test_fea_csv_with_semicolons_decimal_commas_and_tabs():
+    fea = parse_fea_csv("Study 1;\nDisplacement [mm];Reaction Force [N]\n0;0\n1,5;-0,6\n3,0;-1,2\n")
+    assert fea.disp_mm.tolist() == [0.0, 1.5, 3.0] and fea.force_n.tolist() == [0.0, 0.6, 1.2]
+    fea = parse_fea_csv("Displacement (mm)\tReaction Force (N)\n0\t0\n2\t1\n")
+    assert fea.slope_n_per_mm == pytest.approx(0.5)
+
+
 def test_fea_range_must_cover_fit_range():
     fea = parse_fea_csv("Displacement (mm),Reaction Force (N)\n0,0\n0.5,0.2\n")
     x = np.linspace(0, 3, 100)
