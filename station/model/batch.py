@@ -70,18 +70,23 @@ class Limits:
     """Fraction of a cut's press bins that must lie inside the band."""
     golden_d_mm: tuple[float, ...] = ()
     golden_force_n: tuple[float, ...] = ()
+    golden_run: str | None = None
+    """A golden run file whose mean press curve becomes the golden curve (resolved by the
+    caller that can read runs, :func:`station.reports.collect.resolve_limits`)."""
 
     def __post_init__(self) -> None:
         if self.reference not in ("estimate", "golden"):
             raise AnalysisError(f"limits: reference must be 'estimate' or 'golden', not {self.reference!r}")
         if self.tolerance_rel < 0 or self.tolerance_n < 0 or not 0 < self.min_inside <= 1:
             raise AnalysisError("limits: tolerances must be >= 0 and min_inside in (0, 1]")
-        if self.reference == "golden" and len(self.golden_d_mm) < 2:
+        if self.reference == "golden" and len(self.golden_d_mm) < 2 and self.golden_run is None:
             raise AnalysisError("limits: a golden reference needs a golden curve (>= 2 points)")
 
     def band(self, d_mm: np.ndarray, estimate_n: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """Reference force and half-width of the band on the grid, N."""
         if self.reference == "golden":
+            if len(self.golden_d_mm) < 2:
+                raise AnalysisError(f"limits: the golden run {self.golden_run} was not read")
             ref = np.interp(d_mm, self.golden_d_mm, self.golden_force_n, left=np.nan, right=np.nan)
         elif estimate_n is None:
             raise AnalysisError("limits: the reference is the estimate, but the profile has none")
@@ -350,7 +355,8 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
     """Read per-profile limits from JSON: ``{"default": {...}, "profiles": {name: {...}}}``.
 
     Each entry holds the fields of :class:`Limits`; a golden curve is given inline as
-    ``"golden": [[d_mm, force_n], ...]``. The key ``"*"`` in the result is the default.
+    ``"golden": [[d_mm, force_n], ...]`` or as ``"golden_run": "path/to/run.h5"`` (relative to
+    the limits file). The key ``"*"`` in the result is the default.
     """
     p = Path(path)
     try:
@@ -367,7 +373,7 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
             raise AnalysisError(f"limits file {p}: {where} must be an object")
         e = dict(entry)
         golden = e.pop("golden", None)
-        allowed = {"tolerance_rel", "tolerance_n", "reference", "min_inside"}
+        allowed = {"tolerance_rel", "tolerance_n", "reference", "min_inside", "golden_run"}
         unknown = set(e) - allowed
         if unknown:
             raise AnalysisError(f"limits file {p}: unknown keys in {where}: {', '.join(sorted(unknown))}")
@@ -378,6 +384,10 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
             except (ValueError, TypeError, AssertionError):
                 raise AnalysisError(f"limits file {p}: {where}.golden must be [[d_mm, force_n], ...]") from None
             e.update(golden_d_mm=tuple(arr[:, 0]), golden_force_n=tuple(arr[:, 1]))
+            e.setdefault("reference", "golden")
+        if e.get("golden_run") is not None:
+            run_path = Path(str(e["golden_run"]))
+            e["golden_run"] = str(run_path if run_path.is_absolute() else p.parent / run_path)
             e.setdefault("reference", "golden")
         return Limits(**e)
 

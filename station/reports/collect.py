@@ -283,6 +283,27 @@ def _cut_no(run: Any) -> int | None:
         return None
 
 
+def resolve_limits(limits: Mapping[str, Limits] | None) -> Mapping[str, Limits] | None:
+    """Limits whose golden curve is a run file get that run's mean press curve (mm from rest,
+    0.1 mm bins); an unreadable golden run is an AnalysisError naming it."""
+    if not limits:
+        return limits
+    out = {}
+    for name, lim in limits.items():
+        if lim.golden_run is not None and len(lim.golden_d_mm) < 2:
+            try:
+                kp = analyze_run(load_runs([lim.golden_run])[0])
+            except StationError as exc:
+                raise AnalysisError(f"limits for {name}: golden run {lim.golden_run}: {exc}") from exc
+            curve = kp.press_curve
+            if curve is None or np.count_nonzero(curve.filled) < 2:
+                raise AnalysisError(f"limits for {name}: golden run {lim.golden_run} has no press curve")
+            ok = curve.filled
+            lim = replace(lim, golden_d_mm=tuple(curve.d_mm[ok]), golden_force_n=tuple(curve.force_n[ok]))
+        out[name] = lim
+    return out
+
+
 def collect_batch(
     folder: str | Path,
     *,
@@ -300,6 +321,7 @@ def collect_batch(
     root = Path(folder)
     if not root.exists():
         raise ReportError(f"no such batch folder: {root}")
+    limits = resolve_limits(limits)
     if not root.is_dir():
         raise ReportError(f"{root} is not a folder (give the batch folder, e.g. runs/demo)")
     files = sorted(p for p in root.glob("*.h5") if not p.name.startswith("."))

@@ -145,3 +145,15 @@ def test_run_status_and_operator_notes_become_flags(tmp_path):
     assert any("cut 2" in f and "flagged by the operator" in f and "burr" in f for f in flags)
     page = res.html.read_text()
     assert "burr on the left flank &lt;b&gt;" in page and "Methods" in page
+
+
+def test_golden_run_limits(tmp_path):
+    runs = tmp_path / "runs"
+    golden = mechanism_batch(runs, batch="gold", samples=("A",), scales=(1.0,))[0]
+    mechanism_batch(runs, batch="lot", samples=("A",), scales=(1.0, 0.99, 0.8))
+    limits = tmp_path / "limits.json"
+    limits.write_text(json.dumps({"profiles": {"A": {"golden_run": str(golden), "tolerance_rel": 0.05}}}))
+    out = tmp_path / "out"
+    assert main(["report", str(runs / "lot"), "--out", str(out), "--limits", str(limits)]) == 0
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [r["passed"] for r in rows] == ["yes", "yes", "no"]
