@@ -16,7 +16,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run", metavar="RUN", nargs="+", help="run file(s) (.h5)")
     parser.add_argument("--at", metavar="MM", type=float, action="append", default=[],
                         help="also report the mean press force at this displacement (mm from rest); repeatable")
-    parser.add_argument("--json", action="store_true", help="print one JSON object per run, one per line")
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object (several runs: {\"runs\": [...]})")
 
 
 def result_dict(run, kp, at_mm: list[float]) -> dict:
@@ -67,11 +68,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--at must be a displacement >= 0 mm, got {d:g}")
     runs = load_runs(args.run)
     results = [result_dict(r, analyze_run(r), args.at) for r in runs]
-    for i, d in enumerate(results):
-        if args.json:
-            print(json.dumps(d))
-        else:
-            if i:
-                print()
-            print(human(d))
+    if args.json:
+        print(json.dumps(results[0] if len(results) == 1 else {"n_runs": len(results), "runs": results}))
+        return 0
+    print("\n\n".join(human(d) for d in results))
     return 0

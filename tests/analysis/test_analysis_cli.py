@@ -161,3 +161,10 @@ def test_one_line_errors_for_bad_input(tmp_path, capsys, command):
     assert code == 2 and err.count("\n") == 1 and "Traceback" not in err
     code, _, err = run_cli(capsys, command, str(tmp_path))
     assert code == 2 and err.count("\n") == 1
+
+
+def test_analyze_several_runs_is_one_json_object(tmp_path, capsys):
+    paths = mechanism_batch(tmp_path / "r3", samples=("A",), scales=(1.0, 0.9))
+    code, out, _ = run_cli(capsys, "analyze", *map(str, paths), "--json")
+    d = json.loads(out)
+    assert code == 0 and d["n_runs"] == 2 and d["runs"][0]["peak_force_n"] > d["runs"][1]["peak_force_n"]
