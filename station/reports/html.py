@@ -332,6 +332,13 @@ def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg:
             f'<p class="meta">Run files: {files}</p></section>')
 
 
+def _stroke_range(fit: Any) -> str:
+    ks = [s.k_n_per_mm for s in fit.strokes]
+    if not ks:
+        return "—"
+    return f"{len(ks)}: {min(ks):.4f}–{max(ks):.4f}"
+
+
 def spring_section(i: int, fam: SpringFamily, scatter_svg: str, factor_svg: str, n: Figures,
                    table_file: str | None) -> str:
     s = fam.summary
@@ -341,10 +348,10 @@ def spring_section(i: int, fam: SpringFamily, scatter_svg: str, factor_svg: str,
                      num(fit.r2, 5), num(fit.residual_rms_n, 4), num(fit.onset_mm, 3),
                      f"{num(fit.range_mm[0], 2)}–{num(fit.range_mm[1], 2)}",
                      num(fit.origin.k_n_per_mm, 4), num(fit.fea_slope_n_per_mm, 4),
-                     num(fit.factor, 3), str(len(fit.strokes))])
+                     num(fit.factor, 3), _stroke_range(fit)])
     tab = table(
         ["Sample", "Variant", "k (N/mm)", "R²", "Resid. RMS (N)", "Onset (mm)", "Fit range (mm)",
-         "k through origin", "FEA slope (N/mm)", "Factor", "Strokes"],
+         "k through origin", "FEA slope (N/mm)", "Factor", "k per stroke (N/mm)"],
         rows, numeric=(2, 3, 4, 5, 7, 8, 9, 10),
         caption=n.caption(
             "Spring coefficient per sample: least squares on loading and unloading samples over the "
