@@ -24,8 +24,9 @@ from station.model.keypoints import KeyPoints, key_points
 
 #: A cut deviates when its distance to its siblings' mean exceeds this many times their spread
 DEVIATION_SPREAD_FACTOR = 3.0
-#: ... and this fraction of the mean curve's peak (smaller differences are not worth a re-cut).
-DEVIATION_MIN_REL = 0.05
+#: ... and it differs perceptibly (JND) from their mean over at least this share of the curve
+#: (differences nobody can feel are not worth a re-cut).
+DEVIATION_MIN_PERCEPTIBLE = 0.10
 
 #: Metrics summarised across cuts, in report order: (key, label, unit).
 METRICS: tuple[tuple[str, str, str], ...] = (
@@ -222,14 +223,16 @@ def _rms(a: np.ndarray) -> float:
 
 
 def find_deviations(labels: Sequence[str], curves: np.ndarray, metrics: Sequence[Mapping],
-                    *, factor: float = DEVIATION_SPREAD_FACTOR,
-                    min_rel: float = DEVIATION_MIN_REL) -> tuple[Deviation, ...]:
+                    *, factor: float = DEVIATION_SPREAD_FACTOR, jnd: JND | None = None,
+                    min_perceptible: float = DEVIATION_MIN_PERCEPTIBLE) -> tuple[Deviation, ...]:
     """Leave-one-out test of each cut's press curve (rows of ``curves``) against its siblings.
 
-    Cut i deviates when D_i = RMS(c_i − mean of the others) exceeds both ``factor`` × S_i, the
-    RMS spread of the others about their mean, and ``min_rel`` × the peak of the mean curve.
-    With fewer than three cuts nothing is flagged (no majority to compare with).
+    Cut i deviates when D_i = RMS(c_i − mean of the others) exceeds ``factor`` × S_i, the RMS
+    spread of the others about their mean, and c_i differs from that mean by more than the
+    ``jnd`` in at least ``min_perceptible`` of the bins both have. With fewer than three cuts
+    nothing is flagged (no majority to compare with).
     """
+    jnd = jnd or JND()
     n = curves.shape[0]
     if n < 3:
         return ()
@@ -238,9 +241,14 @@ def find_deviations(labels: Sequence[str], curves: np.ndarray, metrics: Sequence
     for i in range(n):
         others = np.delete(curves, i, axis=0)
         om = _nanmean_sd(others)[0]
-        dist = _rms(curves[i] - om) / peak
+        diff = curves[i] - om
+        both = np.isfinite(diff)
+        if not both.any():
+            continue
+        dist = _rms(diff) / peak
         spread = _rms(others - om) / peak
-        if not (dist > factor * spread and dist > min_rel):
+        felt = float(np.mean(jnd.perceptible(diff[both], om[both])))
+        if not (dist > factor * spread and felt >= min_perceptible):
             continue
         worst, worst_z = None, 0.0
         for key, label, _ in METRICS:
@@ -256,9 +264,9 @@ def find_deviations(labels: Sequence[str], curves: np.ndarray, metrics: Sequence
         what = f" (most different: {worst})" if worst else ""
         out.append(Deviation(
             labels[i], dist, spread, worst,
-            f"cut {labels[i]} deviates from its siblings by {dist:.0%} of peak "
-            f"(siblings agree within {spread:.0%}){what}: inspect it for burrs, kerf or "
-            "assembly errors and re-cut it if it looks wrong",
+            f"cut {labels[i]} deviates from its siblings by {dist:.1%} of peak (RMS; siblings "
+            f"agree within {spread:.1%}), perceptibly over {felt:.0%} of the stroke{what}: inspect "
+            "it for burrs, kerf or assembly errors and re-cut it if it looks wrong",
         ))
     return tuple(out)
 
@@ -330,7 +338,7 @@ def summarize_profile(
             continue
         mean, sd, cv = _stats(vals)
         stats.append(MetricStats(key, label, unit, vals, mean, sd, cv))
-    devs = find_deviations([r.label for r in results], pstack, [r.metrics for r in results])
+    devs = find_deviations([r.label for r in results], pstack, [r.metrics for r in results], jnd=jnd)
     flags += [d.message for d in devs]
     verdict = None
     if limits is not None:

@@ -417,7 +417,7 @@ def methods_section(i: int, data: BatchData) -> str:
         f"difference for force: {w} of the reference force (Weber fraction), and at least {floor}.",
         "<b>Cuts.</b> Mean and SD (n − 1) across cuts per bin and per metric. A cut is flagged as "
         "deviating when its distance to the mean of the other cuts exceeds three times their own "
-        "spread and 5 % of the peak.",
+        "spread and it differs from them perceptibly over at least 10 % of the stroke.",
         "<b>Springs.</b> k is the least-squares slope over the automatically chosen linear range "
         "(contact onset and stiffening end left out), with the deflection zero at the fitted onset; "
         "the correction factor is Σ(F_meas·F_sim)/Σ(F_sim²) against the FEA slope of the variant.",

@@ -79,3 +79,18 @@ def test_bad_limits_are_one_line_errors(tmp_path):
         load_limits(p)
     with pytest.raises(AnalysisError):
         Limits(reference="golden")
+
+
+def test_a_cut_with_too_much_kerf_on_the_virtual_rig_is_flagged(tmp_path):
+    """Real virtual-rig physics: the third cut has 0.35 mm of kerf and a weak side spring."""
+    from station.bench._synth import synth_run
+    from station.reports.collect import collect_batch
+    from station.workflow.demo import demo_plan
+
+    mech = demo_plan().profile("A").build()
+    for cut in (1, 2):
+        synth_run(tmp_path, sample="A", cut=cut, batch="dev", mechanism=mech, seed=2, cycles=2)
+    synth_run(tmp_path, sample="A", cut=3, batch="dev", mechanism=mech, seed=2, cycles=2,
+              kerf_mm=0.35, side_factor=0.50)
+    summary = collect_batch(tmp_path / "dev").summary.profiles[0]
+    assert [d.label for d in summary.deviations] == ["3"]
