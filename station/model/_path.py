@@ -174,18 +174,41 @@ class CubicPath:
             up = self.u_at(s)
             with np.errstate(invalid="ignore"):
                 return u <= up + ON_PATH_MM
-        return _winding_contains(self._region_polygon(), u, s)
+        poly, index = self._region_polygon()
+        return _winding_contains(poly, u, s, index)
 
-    def _region_polygon(self) -> np.ndarray:
-        poly = getattr(self, "_poly_cache", None)
-        if poly is None:
+    def _region_polygon(self) -> tuple[np.ndarray, SIndex]:
+        cached = getattr(self, "_poly_cache", None)
+        if cached is None:
             line = self.flatten()
             first, last = line[0], line[-1]
             poly = np.concatenate(
                 [[first - (EXTENSION_MM, 0.0)], line, [last - (EXTENSION_MM, 0.0)], [first - (EXTENSION_MM, 0.0)]]
             )
-            object.__setattr__(self, "_poly_cache", poly)
-        return poly
+            a, b = poly[:-1, 1], poly[1:, 1]
+            cached = (poly, SIndex(np.minimum(a, b), np.maximum(a, b)))
+            object.__setattr__(self, "_poly_cache", cached)
+        return cached
+
+    def u_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per segment, the u range of its control points (which bounds the segment)."""
+        cached = getattr(self, "_ubounds_cache", None)
+        if cached is None:
+            ctrl_u = np.stack([self.p0[:, 0], self.c1[:, 0], self.c2[:, 0], self.p1[:, 0]], axis=1)
+            cached = (ctrl_u.min(axis=1), ctrl_u.max(axis=1))
+            object.__setattr__(self, "_ubounds_cache", cached)
+        return cached
+
+    def segment_index(self, pad: float) -> SIndex:
+        """Segments binned by their s range (control points included) padded by ``pad``."""
+        cache = getattr(self, "_sindex_cache", None)
+        if cache is None:
+            cache = {}
+            object.__setattr__(self, "_sindex_cache", cache)
+        if pad not in cache:
+            ctrl_s = np.stack([self.p0[:, 1], self.c1[:, 1], self.c2[:, 1], self.p1[:, 1]], axis=1)
+            cache[pad] = SIndex(ctrl_s.min(axis=1), ctrl_s.max(axis=1), pad)
+        return cache[pad]
 
     # --- nearest points -------------------------------------------------------------------
     def nearest_on(self, k: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -287,22 +310,61 @@ def _nearest_t_cubic(path: CubicPath, k: np.ndarray, q: np.ndarray) -> np.ndarra
     return cand[np.arange(len(k)), np.argmin(dc, axis=1)]
 
 
-def _winding_contains(poly: np.ndarray, u: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Non-zero winding test of points against a closed polygon (last point == first)."""
+class SIndex:
+    """Items (segments) binned by their s range, for finding those that overlap a query s.
+
+    ``query(s)`` returns an (n, K) array of item indices (-1 for none) that contains every
+    item whose [s_min - pad, s_max + pad] holds s (and a few neighbours). This keeps the
+    non-monotone region test and nearest-point search at a handful of segments per point.
+    """
+
+    def __init__(self, s_min: np.ndarray, s_max: np.ndarray, pad: float = 0.0) -> None:
+        lo = float(np.min(s_min)) - pad
+        hi = float(np.max(s_max)) + pad
+        n_bins = int(min(8192, max(16, 4 * len(s_min))))
+        self.lo = lo
+        self.width = max((hi - lo) / n_bins, 1e-9)
+        self.n_bins = n_bins
+        b0 = np.clip(((s_min - pad - lo) / self.width).astype(int), 0, n_bins - 1)
+        b1 = np.clip(((s_max + pad - lo) / self.width).astype(int), 0, n_bins - 1)
+        span = b1 - b0 + 1
+        item = np.repeat(np.arange(len(s_min)), span)
+        bins = np.repeat(b0, span) + (np.arange(span.sum()) - np.repeat(np.cumsum(span) - span, span))
+        order = np.lexsort((item, bins))
+        item, bins = item[order], bins[order]
+        counts = np.bincount(bins, minlength=n_bins)
+        k = max(1, int(counts.max()))
+        start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        slot = np.arange(len(bins)) - start[bins]
+        table = np.full((n_bins, k), -1, dtype=np.int64)
+        table[bins, slot] = item
+        self.table = table
+
+    def query(self, s: np.ndarray) -> np.ndarray:
+        b = np.clip(((np.asarray(s) - self.lo) / self.width).astype(int), 0, self.n_bins - 1)
+        return self.table[b]
+
+
+def _winding_contains(poly: np.ndarray, u: np.ndarray, s: np.ndarray, index: SIndex) -> np.ndarray:
+    """Non-zero winding test of points against a closed polygon (last point == first).
+
+    A ray toward +u from the point crosses only edges whose s range holds the point's s, so
+    only those (from ``index``) are examined.
+    """
     shape = np.shape(u)
-    uq = np.ravel(u)[:, None]
-    sq = np.ravel(s)[:, None]
-    a = poly[:-1]
-    b = poly[1:]
-    out = np.zeros(uq.shape[0], dtype=bool)
-    chunk = max(1, 200_000 // max(1, len(a)))
-    for i in range(0, len(uq), chunk):  # chunks bound the memory of the pairs matrix
-        U, S = uq[i : i + chunk], sq[i : i + chunk]
-        cross = (b[:, 0] - a[:, 0]) * (S - a[:, 1]) - (U - a[:, 0]) * (b[:, 1] - a[:, 1])
-        up = (a[:, 1] <= S) & (b[:, 1] > S) & (cross > 0)
-        down = (a[:, 1] > S) & (b[:, 1] <= S) & (cross < 0)
-        out[i : i + chunk] = (up.sum(axis=1) - down.sum(axis=1)) != 0
-    return out.reshape(shape)
+    uq = np.ravel(u)
+    sq = np.ravel(s)
+    cand = index.query(sq)  # (n, K)
+    ok = cand >= 0
+    e = np.where(ok, cand, 0)
+    a = poly[:-1][e]
+    b = poly[1:][e]
+    S = sq[:, None]
+    U = uq[:, None]
+    cross = (b[..., 0] - a[..., 0]) * (S - a[..., 1]) - (U - a[..., 0]) * (b[..., 1] - a[..., 1])
+    up = ok & (a[..., 1] <= S) & (b[..., 1] > S) & (cross > 0)
+    down = ok & (a[..., 1] > S) & (b[..., 1] <= S) & (cross < 0)
+    return ((up.sum(axis=1) - down.sum(axis=1)) != 0).reshape(shape)
 
 
 def round_corners(points: np.ndarray, r_mm: float = ROUND_R_MM, h_mm: float = ROUND_HANDLE_MM) -> CubicPath:

@@ -264,8 +264,12 @@ def _candidates(path: CubicPath, s: np.ndarray, tol: float) -> tuple[np.ndarray,
         q = np.repeat(np.arange(len(s)), cnt)
         offs = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
         return q, j0[q] + offs
-    q = np.repeat(np.arange(len(s)), nseg)
-    return q, np.tile(np.arange(nseg), len(s))
+    if not np.isfinite(tol):
+        q = np.repeat(np.arange(len(s)), nseg)
+        return q, np.tile(np.arange(nseg), len(s))
+    cand = path.segment_index(tol).query(s)
+    q, slot = np.nonzero(cand >= 0)
+    return q, cand[q, slot]
 
 
 def _scan(path: CubicPath, samples: np.ndarray, pivot, theta_deg: np.ndarray, d_mm: np.ndarray,
@@ -287,6 +291,12 @@ def _scan(path: CubicPath, samples: np.ndarray, pivot, theta_deg: np.ndarray, d_
     flat = rotate(samples[cols], pivot, np.deg2rad(theta_deg[rows]))
     flat[:, 1] += d_mm[rows]
     q, k = _candidates(path, flat[:, 1], tol)
+    if np.isfinite(tol) and q.size:
+        # A segment lies in the bounding box of its control points: skip boxes out of reach.
+        umin, umax = path.u_bounds()
+        qu = flat[q, 0]
+        near = (qu >= umin[k] - tol) & (qu <= umax[k] + tol)
+        q, k = q[near], k[near]
     if q.size == 0:
         return found, point, tangent
     t, dist = path.nearest_on(k, flat[q])
