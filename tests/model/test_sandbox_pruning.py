@@ -46,3 +46,33 @@ def test_random_polylines(steps, double):
     prof = Profile.validated(pts, length_mm=16.5)
     fast, full, _ = _both(prof.array, double, n=26)
     _assert_same(fast, full)
+
+
+def _brute_winding(poly, u, s):
+    a, b = poly[:-1], poly[1:]
+    U, S = u[:, None], s[:, None]
+    cross = (b[:, 0] - a[:, 0]) * (S - a[:, 1]) - (U - a[:, 0]) * (b[:, 1] - a[:, 1])
+    up = (a[:, 1] <= S) & (b[:, 1] > S) & (cross > 0)
+    down = (a[:, 1] > S) & (b[:, 1] <= S) & (cross < 0)
+    return (up.sum(axis=1) - down.sum(axis=1)) != 0
+
+
+def test_non_monotone_rounding_region_test_matches_brute_force():
+    # Vertices 0.4 mm apart: the sandbox's fillets overlap and the rounded path backtracks.
+    s = np.r_[np.arange(0, 16.4, 0.4), 16.5]
+    u = 0.5 * np.sin(2 * np.pi * s / 4)
+    u[0] = u[-1] = 0
+    path = round_corners(np.column_stack([u, s]))
+    assert not path.monotone
+    rng = np.random.default_rng(7)
+    qu = rng.uniform(-1.0, 1.0, 20000)
+    qs = rng.uniform(-0.5, 17.0, 20000)
+    poly, _ = path._region_polygon()
+    np.testing.assert_array_equal(path.contains(qu, qs), _brute_winding(poly, qu, qs))
+    # And the estimate runs with sane output.
+    from station.model.estimator import estimate
+    from station.model.mechanism import Mechanism
+
+    prof = Profile.validated(np.column_stack([u, s]), length_mm=16.5)
+    est = estimate(Mechanism(prof), fabrication_checks=False)
+    assert set(est.status) == {"contact"} and 0 < est.forward_n.max() < 5
