@@ -84,7 +84,7 @@ def generate_report(batch_dir: str | Path, out_dir: str | Path | None = None) ->
 
     batch_dir = Path(batch_dir)
     out = Path(out_dir) if out_dir is not None else report_dir(batch_dir)
-    return build_report(batch_dir, out).html
+    return build_report(batch_dir, out).html.resolve()
 
 
 def review_summary(run_path: str | Path, estimate=None) -> str:

@@ -232,7 +232,7 @@ class BatchRunner:
         spec = self.plan.profiles[step.index]
         where = f"profile {spec.label} ({spec.name}), cut {step.cut} of {step.cuts}"
         return {
-            Phase.MOUNT: f"Mount {where}, then press Enter.",
+            Phase.MOUNT: f"Mount {where}, leave it at rest, then press Enter.",
             Phase.TARE: f"Leave {where} at rest; press Enter to tare.",
             Phase.RECORD: f"Press and release {where} {times_text(self.plan.cycles)}.",
             Phase.REVIEW: f"Review {where}: Enter accepts, r retakes, f flags with a note.",

@@ -8,31 +8,23 @@ the bench's blocking calls in workers.
 from __future__ import annotations
 
 import threading
-from pathlib import Path
 
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
-from textual.widgets import DataTable, ProgressBar, Static
+from textual.widgets import ProgressBar, Static
 
 from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
+from station.ui.screens.batch_plan import PlanActions
 from station.ui.widgets.fdplot import FDPlot
+from station.ui.widgets.steps import StepTable
 from station.ui.widgets.traces import PLOT_KEY, fmt_reading, trace_series
-from station.workflow.plan import load_plan, save_plan
-from station.workflow.runner import BatchRunner, Phase, StepStatus, times_text
+from station.workflow.runner import BatchRunner, Phase, times_text
 
-STATUS_MARK = {
-    StepStatus.PENDING: "·",
-    StepStatus.RECORDED: "review",
-    StepStatus.ACCEPTED: "✓ ok",
-    StepStatus.FLAGGED: "⚑ flag",
-}
-
-
-class BatchScreen(StationScreen):
+class BatchScreen(PlanActions, StationScreen):
     MODE = "batch"
     CSS_PATH = "batch.tcss"
     # Enter does the obvious next step; the footer names it (one Enter binding per phase,
@@ -63,7 +55,7 @@ class BatchScreen(StationScreen):
         with Horizontal(id="batch-body"):
             with Vertical(id="steps-pane"):
                 yield Static("", id="plan-title", classes="panel-title")
-                yield DataTable(id="steps", cursor_type="row", zebra_stripes=True)
+                yield StepTable(id="steps")
             with Vertical(id="run-pane"):
                 yield Static("", id="prompt", classes="prompt")
                 yield ProgressBar(id="progress", show_eta=False)
@@ -72,9 +64,6 @@ class BatchScreen(StationScreen):
                 yield FDPlot(id="plot")
 
     def on_mount(self) -> None:
-        table = self.query_one("#steps", DataTable)
-        table.add_columns("Cut", "Profile", "Status")
-        table.can_focus = False
         self.refresh_view()
         self.set_interval(0.25, self._poll_trace)
 
@@ -87,10 +76,10 @@ class BatchScreen(StationScreen):
         self.refresh_bindings()
         plan = self.app.plan
         title = self.query_one("#plan-title", Static)
-        table = self.query_one("#steps", DataTable)
         prompt = self.query_one("#prompt", Static)
         progress = self.query_one("#progress", ProgressBar)
-        table.clear()
+        runner = self.runner
+        self.query_one("#steps", StepTable).show(plan, runner, recording=self._busy)
         if plan is None:
             title.update("No batch plan")
             prompt.update("Press l to load a batch plan (TOML).")
@@ -100,13 +89,6 @@ class BatchScreen(StationScreen):
             f"{plan.name}\n{len(plan.profiles)} profile{'s' if len(plan.profiles) > 1 else ''}"
             f" × {plan.cuts} cuts, {plan.cycles} cycles each"
         )
-        runner = self.runner
-        for step in plan.steps():
-            spec = plan.profiles[step.index]
-            status = STATUS_MARK[runner.record(step).status] if runner else "·"
-            if runner and runner.step == step and runner.phase is Phase.RECORD:
-                status = "● rec"
-            table.add_row(f"{step.label}{step.cut}", spec.name[:12], status, key=step.key)
         if runner is None:
             first = plan.steps()[0]
             resumable = (self.app.runs_dir / plan.name / "batch-state.json").exists()
@@ -127,14 +109,9 @@ class BatchScreen(StationScreen):
         done, total = runner.progress
         progress.update(total=total, progress=done)
         text = runner.prompt()
-        if runner.phase is Phase.MOUNT:
-            text = text.replace("then press Enter.", "leave it at rest, then press Enter.")
-        elif runner.phase is Phase.DONE:
+        if runner.phase is Phase.DONE:
             text += " Press Enter to write the report."
         prompt.update(text)
-        if runner.step is not None:
-            row = table.get_row_index(runner.step.key)
-            table.move_cursor(row=row)
 
     def _poll_trace(self) -> None:
         """Repaint the live curve; the acquisition thread has stored every sample already."""
@@ -194,26 +171,6 @@ class BatchScreen(StationScreen):
             return runner is None and bool(self._resumable())
         return True
 
-    def _resumable(self) -> list[Path]:
-        """Interrupted batches in the runs folder, other than the plan on screen."""
-        plan = self.app.plan
-        found = BatchRunner.find_resumable(self.app.runs_dir) if self.app.runs_dir.exists() else []
-        return [p for p in found if plan is None or p.name != plan.name]
-
-    def action_resume(self) -> None:
-        found = self._resumable()
-        if not found or self.runner is not None:
-            return
-        try:
-            self.app.runner = BatchRunner.resume(found[0])
-        except StationError as exc:
-            self.app.show_error(exc)
-            return
-        self.app.plan = self.app.runner.plan
-        self.notify(f"Resumed batch {self.app.plan.name}.", title="Batch")
-        self._tell_set_aside()
-        self.refresh_view()
-
     def action_next(self, _step: str = "") -> None:
         plan = self.app.plan
         if plan is None:
@@ -246,15 +203,6 @@ class BatchScreen(StationScreen):
             self.app.report_wanted = True
             self.app.switch_mode("report")
 
-    def _tell_set_aside(self) -> None:
-        moved = self.app.runner.set_aside if self.app.runner else ()
-        if moved:
-            self.notify(
-                f"{len(moved)} recording(s) cut short by the interruption kept in "
-                f"{self.app.runner.batch_dir / 'interrupted'}; those cuts will be measured again.",
-                title="Batch resumed", timeout=10,
-            )
-
     def action_retake(self) -> None:
         if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:
             problem = self.runner.retake()
@@ -283,64 +231,6 @@ class BatchScreen(StationScreen):
     def action_stop(self) -> None:
         if self._busy:
             self._stop.set()
-
-    def action_load(self) -> None:
-        if self._busy:
-            return
-
-        def chosen(path: str | None) -> None:
-            if not path:
-                return
-            try:
-                self.app.plan = load_plan(Path(path).expanduser())
-            except StationError as exc:
-                self.app.show_error(exc)
-                return
-            self.app.runner = None
-            self.refresh_view()
-
-        self.app.push_screen(TextDialog("Load a batch plan", "Plan file (TOML):", "plan.toml"), chosen)
-
-    def action_save(self) -> None:
-        plan = self.app.plan
-        if plan is None:
-            return
-
-        def chosen(path: str | None) -> None:
-            if path:
-                try:
-                    saved = save_plan(plan, Path(path).expanduser())
-                except StationError as exc:
-                    self.app.show_error(exc)
-                    return
-                self.notify(f"Plan saved to {saved}")
-
-        self.app.push_screen(
-            TextDialog("Save the batch plan", "Plan file (TOML):", f"{plan.name}.toml"), chosen
-        )
-
-    def action_edit(self) -> None:
-        plan = self.app.plan
-        if plan is None or self.runner is not None:
-            self.notify("Cuts and cycles can be changed before the batch starts.")
-            return
-
-        def chosen(text: str | None) -> None:
-            if not text:
-                return
-            try:
-                cuts, cycles = (int(v) for v in text.lower().replace("×", "x").split("x"))
-                self.app.plan = plan.with_changes(cuts=cuts, cycles=cycles)
-            except (ValueError, StationError):
-                self.notify("Write it as cuts x cycles, e.g. 3 x 3.", severity="warning")
-                return
-            self.refresh_view()
-
-        self.app.push_screen(
-            TextDialog("Cuts × cycles", "Cuts per profile x cycles per cut:",
-                       f"{plan.cuts} x {plan.cycles}"),
-            chosen,
-        )
 
     # -- the cut ------------------------------------------------------------------------------
     @work(thread=True, exclusive=True, exit_on_error=False, group="cut")

@@ -12,7 +12,7 @@ ESTIMATE_COLORS = ("orange", "green")
 #: the key to the curves (plotext's own legend box would hide the start of the stroke)
 PLOT_KEY = (
     f"[{PRESS_COLOR}]━ press[/]  [{RELEASE_COLOR}]━ release[/]  "
-    f"[yellow]•••[/] [green]•••[/] estimate (press, release)"
+    f"[yellow]•••[/] [green]•••[/] estimate"
 )
 
 

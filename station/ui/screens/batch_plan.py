@@ -1,0 +1,102 @@
+"""The Batch screen's plan actions: load, save, cuts × cycles, resume an interrupted batch."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from station.errors import StationError
+from station.ui.dialogs.message import TextDialog
+from station.workflow.plan import load_plan, save_plan
+from station.workflow.runner import BatchRunner
+
+
+class PlanActions:
+    """Mixed into :class:`~station.ui.screens.batch.BatchScreen` (uses its ``app``,
+    ``runner``, ``_busy`` and ``refresh_view``)."""
+
+    def _resumable(self) -> list[Path]:
+        """Interrupted batches in the runs folder, other than the plan on screen."""
+        plan = self.app.plan
+        found = BatchRunner.find_resumable(self.app.runs_dir) if self.app.runs_dir.exists() else []
+        return [p for p in found if plan is None or p.name != plan.name]
+
+    def action_resume(self) -> None:
+        found = self._resumable()
+        if not found or self.runner is not None:
+            return
+        try:
+            self.app.runner = BatchRunner.resume(found[0])
+        except StationError as exc:
+            self.app.show_error(exc)
+            return
+        self.app.plan = self.app.runner.plan
+        self.notify(f"Resumed batch {self.app.plan.name}.", title="Batch")
+        self._tell_set_aside()
+        self.refresh_view()
+
+    def _tell_set_aside(self) -> None:
+        moved = self.app.runner.set_aside if self.app.runner else ()
+        if moved:
+            self.notify(
+                f"{len(moved)} recording(s) cut short by the interruption kept in "
+                f"{self.app.runner.batch_dir / 'interrupted'}; those cuts will be measured again.",
+                title="Batch resumed", timeout=10,
+            )
+
+    def action_load(self) -> None:
+        if self._busy:
+            return
+
+        def chosen(path: str | None) -> None:
+            if not path:
+                return
+            try:
+                self.app.plan = load_plan(Path(path).expanduser())
+            except StationError as exc:
+                self.app.show_error(exc)
+                return
+            self.app.runner = None
+            self.refresh_view()
+
+        self.app.push_screen(TextDialog("Load a batch plan", "Plan file (TOML):", "plan.toml"), chosen)
+
+    def action_save(self) -> None:
+        plan = self.app.plan
+        if plan is None:
+            return
+
+        def chosen(path: str | None) -> None:
+            if path:
+                try:
+                    saved = save_plan(plan, Path(path).expanduser())
+                except StationError as exc:
+                    self.app.show_error(exc)
+                    return
+                self.notify(f"Plan saved to {saved}")
+
+        self.app.push_screen(
+            TextDialog("Save the batch plan", "Plan file (TOML):", f"{plan.name}.toml"), chosen
+        )
+
+    def action_edit(self) -> None:
+        plan = self.app.plan
+        if plan is None or self.runner is not None:
+            self.notify("Cuts and cycles can be changed before the batch starts.")
+            return
+
+        def chosen(text: str | None) -> None:
+            if not text:
+                return
+            try:
+                cuts, cycles = (int(v) for v in text.lower().replace("×", "x").split("x"))
+                self.app.plan = plan.with_changes(cuts=cuts, cycles=cycles)
+            except (ValueError, StationError):
+                self.notify("Write it as cuts x cycles, e.g. 3 x 3.", severity="warning")
+                return
+            self.refresh_view()
+
+        self.app.push_screen(
+            TextDialog("Cuts × cycles", "Cuts per profile x cycles per cut:",
+                       f"{plan.cuts} x {plan.cycles}"),
+            chosen,
+        )
