@@ -22,6 +22,8 @@ SCAN_AFTER_LEVEL = 10
 MAX_LEVELS = 48
 
 CONTACT, NO_CONTACT, EXCEED = 0, 1, 2
+#: Up to this many displacements the pruned search keeps its bounds dense.
+DENSE_ROWS = 256
 
 
 @dataclass(frozen=True)
@@ -122,6 +124,19 @@ class _PrunedGaps:
 
     def any_inside(self, active: np.ndarray, mid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """For every displacement (only ``active`` ones matter) at angle ``mid``."""
+        if len(self.d) <= DENSE_ROWS:
+            # Few displacements: dense bounds cost fewer NumPy calls than pair lists.
+            rows_a = np.flatnonzero(active)
+            m = mid[rows_a][:, None]
+            bound = np.maximum(
+                self.g[rows_a] - self.rate * np.abs(m - self.th[rows_a]),
+                self.g2[rows_a] - self.rate * np.abs(m - self.th2[rows_a]),
+            )
+            r_loc, c = np.nonzero(bound <= ON_PATH_MM)
+            r = rows_a[r_loc]
+            g = self._gap_pairs(r, self.tested[c], mid[r])
+            self._store(r, c, g, mid[r])
+            return np.bincount(r, weights=(g <= ON_PATH_MM), minlength=len(self.d)) > 0
         if self.alive is None:
             rows, cols = np.nonzero(np.broadcast_to(active[:, None], self.g.shape))
         else:
