@@ -264,13 +264,18 @@ def match_extrema(est: list[tuple[str, float, float]], meas: list[tuple[str, flo
 
 def measured_sticking(press: BinnedCurve, release: BinnedCurve, *, threshold_n: float
                       ) -> tuple[tuple[float, float], ...]:
-    """Ranges where the measured release force is at or below ``threshold_n`` although the
-    press force at the same displacement is above it: the slider no longer pushes back, as a
-    stuck slider does. Returned as (from, to) bin edges, mm."""
-    stuck = (release.filled & press.filled & (release.force_n <= threshold_n)
-             & (press.force_n > threshold_n))
+    """Ranges where the measured slider would stick on the way back, as (from, to) bin edges, mm.
+
+    A release bin sticks when its force is below ``-threshold_n`` (a probe fixed to the slider
+    has to pull it back: left alone it would stay), or when it is at most ``threshold_n`` while
+    the press force at the same displacement is above it (a free probe lost the slider, which
+    stopped pushing back).
+    """
+    ok = release.filled
+    pulled = ok & (release.force_n < -threshold_n)
+    lost = ok & press.filled & (release.force_n <= threshold_n) & (press.force_n > threshold_n)
     edges = grid_edges(release.d_mm)
-    return tuple((float(edges[a]), float(edges[b + 1])) for a, b in ranges_of(stuck))
+    return tuple((float(edges[a]), float(edges[b + 1])) for a, b in ranges_of(pulled | lost))
 
 
 def _overlap_mm(a: tuple[tuple[float, float], ...], b: tuple[tuple[float, float], ...]) -> float:

@@ -33,3 +33,18 @@ def test_a_weak_spring_shows_as_gain_below_one(tmp_path, mechanism):
     assert b.press_metrics.gain < a.press_metrics.gain - 0.1
     assert b.peak_perceptible and b.perceptible
     assert b.press_metrics.rmse_n > 2 * a.press_metrics.rmse_n
+
+
+def test_sticking_ranges_measured_match_the_prediction(tmp_path):
+    """No base spring and a tall bump: the estimator predicts sticking; the rig shows it."""
+    from station.model import generators
+    from station.model.mechanism import Mechanism
+
+    mech = Mechanism(left=generators.bump(height_mm=1.5), base_spring=False)
+    path, _ = synth_run(tmp_path, sample="S", cut=1, mechanism=mech, seed=3, cycles=2)
+    c = compare_run(load_run(path))
+    predicted = sum(b - a for a, b in c.sticking_est_mm)
+    measured = sum(b - a for a, b in c.sticking_meas_mm)
+    assert predicted > 2.0
+    assert c.sticking_overlap_mm > 0.8 * predicted
+    assert measured < predicted + 1.0
