@@ -318,7 +318,7 @@ def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg:
         sttab = table(["Cut", "Hysteresis meas. (N·mm)", "Hysteresis est. (N·mm)",
                        "Sticking meas. (mm)", "Sticking est. (mm)"], st_rows, numeric=(1, 2),
                       caption=n.caption("Hysteresis (area between press and release) and sticking "
-                                        "ranges (release force vanishes / estimated reverse force < 0)."))
+                                        "ranges, measured and estimated (see Methods)."))
     files = ", ".join(f"<code>{esc(Path(r.path).name)}</code>" for r in runs)
     flags = "".join(f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>' for f in p.flags)
     flag_html = f"<h3>Flags</h3><ul class=flags>{flags}</ul>" if flags else "<p class=ok>No flags for this profile.</p>"
@@ -411,8 +411,8 @@ def methods_section(i: int, data: BatchData) -> str:
         "error and where, and the line measured = a·estimate + b (a: gradient difference, b: parallel "
         "offset). Peaks and valleys (prominence ≥ 5 % of the force span) are paired within 1.5 mm.",
         "<b>Hysteresis</b> is the area between press and release (N·mm). <b>Sticking</b>: predicted "
-        "where the estimated reverse force is negative, measured where the release force vanishes "
-        "while the press force does not.",
+        "where the estimated reverse force is negative, measured where the release force turns "
+        "negative, or vanishes while the press force does not.",
         f"<b>Perceptibility.</b> A difference is perceptible when it exceeds the just-noticeable "
         f"difference for force: {w} of the reference force (Weber fraction), and at least {floor}.",
         "<b>Cuts.</b> Mean and SD (n − 1) across cuts per bin and per metric. A cut is flagged as "
