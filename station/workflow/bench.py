@@ -12,80 +12,17 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
-from station.errors import CalibrationError, DeviceError, StationError, TransportError
+from station.errors import StationError, TransportError
+from station.workflow.readings import Readout, RecordResult, Trace
 
-#: samples kept for the readouts, tare and the idle live trace (about 8 s at 250 SPS)
-MONITOR_SAMPLES = 2000
-#: run-row columns the monitor keeps, in the order of its (n, 7) windows
-MONITOR_COLUMNS = ("force_n", "disp_mm", "direction", "raw_force", "raw_displacement",
-                   "raw_supply", "time_s")
 TARE_WINDOW_S = 0.4
 CAPTURE_WINDOW_S = 0.5
-
-
-@dataclass(frozen=True)
-class Readout:
-    """The latest readings, for the Rig screen (N, mm, counts)."""
-
-    connected: bool = False
-    force_n: float = float("nan")
-    disp_mm: float = float("nan")
-    tare_n: float = 0.0
-    raw_force: int = 0
-    raw_wiper: int = 0
-    raw_supply: int = 0
-    rate_sps: float = 0.0
-    frames: int = 0
-    corrupt: int = 0
-    missing: int = 0
-    resets: int = 0
-
-
-@dataclass(frozen=True)
-class Trace:
-    """What the live plot draws: displacement (mm), tared force (N), direction per sample."""
-
-    disp_mm: np.ndarray = field(default_factory=lambda: np.empty(0))
-    force_n: np.ndarray = field(default_factory=lambda: np.empty(0))
-    direction: np.ndarray = field(default_factory=lambda: np.empty(0, dtype="i1"))
-    cycles: int = 0
-    """Completed press/release cycles."""
-    state: int = 0
-    """Current direction: +1 press, -1 release, 0 rest."""
-
-    @property
-    def samples(self) -> int:
-        return len(self.disp_mm)
-
-    @property
-    def last_force_n(self) -> float:
-        return float(self.force_n[-1]) if len(self.force_n) else float("nan")
-
-    @property
-    def last_disp_mm(self) -> float:
-        return float(self.disp_mm[-1]) if len(self.disp_mm) else float("nan")
-
-    @property
-    def state_label(self) -> str:
-        return {1: "PRESS ▼", -1: "RELEASE ▲"}.get(self.state, "rest")
-
-
-@dataclass(frozen=True)
-class RecordResult:
-    """One recorded run: its file, final status ("ok", "aborted"...) and why."""
-
-    path: Path
-    status: str
-    reason: str = ""
-    samples: int = 0
-    cycles: int = 0
 
 
 class Bench:
@@ -119,19 +56,13 @@ class Bench:
         self._client = None
         self._identity = None
         self._calibration = None
-        self._monitor: threading.Thread | None = None
-        self._monitor_stop = threading.Event()
-        self._ring: deque = deque(maxlen=MONITOR_SAMPLES)
-        self._ring_lock = threading.Lock()
-        self._received = 0
-        """Samples the monitor has received since connecting (the ring keeps the last ones)."""
+        self._monitor = None
+        """The :class:`~station.workflow.monitor.Monitor` reading the rig while idle."""
         self._acq = None
         self._lost: str | None = None
-        self._rate_sps = 0.0
         self._estimates: dict[str, Any] = {}
         self.mounted_label: str | None = None
         self.mounted_estimate = None
-        self._processor = None
         self._abort = threading.Event()
         """Set by :meth:`close`: a recording in progress stops at once."""
         self._closing = False
@@ -256,84 +187,31 @@ class Bench:
 
     # -- monitor ------------------------------------------------------------------------------
     def _start_monitor(self) -> None:
-        from station.acquire.pipeline import SampleProcessor
+        from station.workflow.monitor import Monitor
 
-        self._processor = SampleProcessor(self._calibration)
-        self._processor.new_stream()
-        with self._ring_lock:
-            self._ring.clear()
-        self._monitor_stop.clear()
-        client = self._client
-        client.start()
-        self._monitor = threading.Thread(
-            target=self._monitor_loop, args=(client,), name="bench-monitor", daemon=True
-        )
-        self._monitor.start()
+        self._monitor = Monitor(self._client, self._calibration)
 
     def _stop_monitor(self) -> None:
-        thread, self._monitor = self._monitor, None
-        if thread is None:
-            return
-        self._monitor_stop.set()
-        thread.join(timeout=3.0)
-        client = self._client
-        if client is not None and self._lost is None:
-            try:
-                client.stop()
-            except StationError:
-                pass
+        monitor, self._monitor = self._monitor, None
+        if monitor is not None:
+            monitor.stop()
+            self._lost = self._lost or monitor.lost
 
-    def _monitor_loop(self, client) -> None:
-        t_rate, n_rate = time.monotonic(), 0
-        while not self._monitor_stop.is_set():
-            try:
-                block = client.read(0.1)
-            except StationError as exc:
-                self._lost = exc.message
-                return
-            n = self._ingest(block)
-            n_rate += n
-            now = time.monotonic()
-            if now - t_rate >= 1.0:
-                self._rate_sps = n_rate / (now - t_rate)
-                t_rate, n_rate = now, 0
-
-    def _ingest(self, block) -> int:
-        """Calibrate, label and keep a monitored block (the same processing as a run's)."""
-        rows = self._processor.process(block).rows
-        if len(rows):
-            cols = [rows[k].astype(float) for k in MONITOR_COLUMNS]
-            with self._ring_lock:
-                self._ring.extend(zip(*cols))
-                self._received += len(rows)
-        return len(rows)
-
-    def _window(self, seconds: float, *, wait: bool = True) -> np.ndarray:
-        """The last ``seconds`` of monitored samples as an (n, 7) array (waits for them)."""
-        if not self.connected or self._monitor is None:
+    def _window(self, seconds: float) -> np.ndarray:
+        """The next ``seconds`` of monitored samples (rig time) as an (n, 7) array."""
+        monitor = self._monitor
+        if not self.connected or monitor is None:
             raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
         scale = getattr(self.virtual, "time_scale", 1.0) if self.virtual is not None else 1.0
-        deadline = time.monotonic() + seconds / scale + 2.0
         n_wanted = max(10, int(seconds * self.rate_sps * 0.9))
-        start = self._received
-        while wait and time.monotonic() < deadline:
-            if self._received - start >= n_wanted:
-                break
-            if self._lost:
-                raise TransportError(f"the rig stopped answering: {self._lost}")
-            time.sleep(0.05)
-        with self._ring_lock:
-            rows = list(self._ring)[-n_wanted:]
-        if len(rows) < 10:
-            raise DeviceError("no samples are arriving from the rig; check the cable, then reconnect")
-        return np.array(rows, dtype=float)
+        return monitor.window(n_wanted, seconds / scale + 2.0)
 
     # -- snapshots ----------------------------------------------------------------------------
     def readout(self) -> Readout:
         if self._client is None or self._calibration is None:
             return Readout()
-        with self._ring_lock:
-            last = self._ring[-1] if self._ring else None
+        monitor = self._monitor
+        last = monitor.last() if monitor is not None else None
         stats = self._wire_stats()
         if last is None:
             return Readout(connected=self.connected, tare_n=self._calibration.tare_n, **stats)
@@ -345,7 +223,7 @@ class Bench:
             raw_force=int(last[3]),
             raw_wiper=int(last[4]),
             raw_supply=int(last[5]),
-            rate_sps=self._rate_sps,
+            rate_sps=monitor.rate_sps if monitor is not None else 0.0,
             **stats,
         )
 
@@ -354,8 +232,8 @@ class Bench:
         stream being read (the recording's while recording, else the monitor's)."""
         client = self._client
         dec = client.stats
-        acq = self._acq
-        proc = acq.processor if acq is not None else self._processor
+        acq, monitor = self._acq, self._monitor
+        proc = acq.processor if acq is not None else (monitor.processor if monitor else None)
         seq = proc.tracker.stats if proc is not None else None
         return {
             "frames": dec.frames,
@@ -371,16 +249,8 @@ class Bench:
             return self._acq_trace(acq)
         if self._last_trace is not None:
             return self._last_trace
-        with self._ring_lock:
-            rows = list(self._ring)
-        if not rows:
-            return Trace()
-        arr = np.array(rows, dtype=float)
-        seg = self._processor.segmenter if self._processor is not None else None
-        return Trace(
-            disp_mm=arr[:, 1], force_n=arr[:, 0], direction=arr[:, 2].astype("i1"),
-            cycles=getattr(seg, "cycles", 0), state=int(arr[-1, 2]),
-        )
+        monitor = self._monitor
+        return monitor.trace() if monitor is not None else Trace()
 
     # -- tare and calibration -----------------------------------------------------------------
     def tare(self) -> float:
@@ -395,8 +265,8 @@ class Bench:
 
     def _set_calibration(self, calibration) -> None:
         self._calibration = calibration
-        if self._processor is not None:
-            self._processor.calibration = calibration
+        if self._monitor is not None:
+            self._monitor.set_calibration(calibration)
 
     def capture(self, kind: str) -> np.ndarray:
         """A quiet window of raw readings for a calibration point (force: A0; disp: A1, A2)."""

@@ -9,7 +9,6 @@ from __future__ import annotations
 import asyncio
 import time
 
-import pytest
 
 from station.storage.reader import load_run
 from station.ui.app import StationApp
