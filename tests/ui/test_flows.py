@@ -9,7 +9,6 @@ from __future__ import annotations
 import asyncio
 import time
 
-
 from station.storage.reader import load_run
 from station.ui.app import StationApp
 from station.workflow.bench import Bench
