@@ -127,10 +127,37 @@ def draw_profile(ax, mechanism: object | None) -> None:
 
 
 def overlay_figure(p: ProfileSummary) -> Figure:
-    """Measured cuts (press solid, release dashed) on the estimate, with the cuts' SD band."""
-    fig = _figure(5.0, 3.2)
-    draw_overlay(fig.add_subplot(), p)
+    """Measured cuts (press solid, release dashed) on the estimate, with the cuts' SD band;
+    below, when there is an estimate, each cut's press error with the JND band."""
+    if p.estimate is None:
+        fig = _figure(5.0, 3.2)
+        draw_overlay(fig.add_subplot(), p)
+        return fig
+    fig = _figure(5.0, 4.1, top=0.97, bottom=0.11, hspace=0.08)
+    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 1.15)})
+    draw_overlay(top, p)
+    top.set_xlabel("")
+    top.tick_params(labelbottom=False)
+    draw_errors(bottom, p)
     return fig
+
+
+def draw_errors(ax, p: ProfileSummary) -> None:
+    """Press error (measured − forward estimate) per cut, over the ±JND band of the estimate."""
+    g = p.grid_mm
+    fwd = np.asarray(p.estimate.forward_n, dtype=float)
+    jnd = next((c.comparison.jnd for c in p.cuts if c.comparison is not None), None)
+    if jnd is not None:
+        thr = jnd.threshold_n(fwd)
+        ax.fill_between(g, -thr, thr, color=MUTED, alpha=0.15, linewidth=0,
+                        label=f"JND ({jnd.weber:.0%}, ≥ {jnd.floor_n:g} N)")
+    ax.axhline(0, color=ESTIMATE, lw=0.8)
+    for i, cut in enumerate(p.cuts):
+        ax.plot(g, cut.press.force_n - fwd, color=CUT_COLOURS[i % len(CUT_COLOURS)], lw=0.9)
+    ax.set_xlabel("displacement d (mm)")
+    ax.set_ylabel("error (N)")
+    ax.set_xlim(g[0], g[-1])
+    ax.legend(loc="upper left", fontsize=6.5)
 
 
 def draw_overlay(ax, p: ProfileSummary) -> None:

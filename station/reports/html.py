@@ -269,7 +269,9 @@ def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg:
         + n.figure(overlay_svg,
                    f"{esc(p.name)}: measured cuts (press solid, release dashed, bin means on the "
                    f"estimator's grid) over the built-in estimate{' (' + mode + ' mode)' if mode else ''}"
-                   " (forward solid black, reverse dashed) and the mean ± SD band of the cuts.")
+                   " (forward solid black, reverse dashed) and the mean ± SD band of the cuts"
+                   + ("; below, each cut's press error against the forward estimate, inside the grey "
+                      "band it is not perceptible (JND)." if est is not None else "."))
         + "</div>"
     )
     head = ["Metric"] + [f"Cut {c.label}" for c in p.cuts] + ["Mean", "SD", "CV"]
