@@ -14,14 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: The sandbox's arm, single-sided (1.0 mm side preload): (u_mm, s_mm).
-_SINGLE = {
-    "pivot": (7.026060429977008, 20.799999999999997),
-    "root": (6.000000000000002, 17.98092213764227),
-    "tip_start": (1.993844463807818, 8.059192559598095),
-    "apex": (-1.0, 6.787620569293459),
-    "tip_end": (1.1008580709380915, 1.8412688464805456),
-}
+#: The sandbox's side spring parameters (SIDE_PARAM) and the fixed tip height of its model.
+RING_MM = 6.0
+LENGTH_MM = 13.0
+THROW_MM = 7.0
+ARM_THICKNESS_MM = 1.5
+TIP_HEIGHT_MM = 2.3
+#: s of the ring centre (the pivot) relative to P0, the same single and double, spring on or off.
+PIVOT_S_MM = 20.8
 #: Double-sided sliders lose the slider tolerance (0.1 mm) of side preload.
 DOUBLE_OFFSET_MM = 0.1
 #: The arm's rotation range, degrees (sandbox ``side.angle``).
@@ -91,7 +91,54 @@ def rotate(points: np.ndarray, pivot: tuple[float, float], theta_rad: np.ndarray
     return np.stack((pivot[0] + du * c - ds * s, pivot[1] + du * s + ds * c), axis=-1)
 
 
-def sandbox_arm(double_sided: bool = False) -> Arm:
-    """The sandbox's default arm for a single- or double-sided slider."""
-    off = DOUBLE_OFFSET_MM if double_sided else 0.0
-    return Arm(**{k: (u + off, s) for k, (u, s) in _SINGLE.items()})
+def side_spring_arm(
+    *,
+    ring_mm: float = RING_MM,
+    length_mm: float = LENGTH_MM,
+    throw_mm: float = THROW_MM,
+    arm_thickness_mm: float = ARM_THICKNESS_MM,
+    angle_deg: float = MAX_ANGLE_DEG,
+    preload_mm: float = 1.0,
+    pivot_s_mm: float = PIVOT_S_MM,
+) -> Arm:
+    """The arm of the sandbox's parametric side spring, placed in the (u, s) frame.
+
+    Follows the sandbox's side spring model: a ring of diameter ``ring_mm`` whose end (at
+    ``angle_deg`` past the bottom) is the arm root, an arm of ``length_mm`` set at the angle
+    that gives the tip a ``throw_mm`` offset, a 2.3 mm high tip with 45 deg flanks, the last
+    flank extended by ``arm_thickness_mm``. ``angle_deg`` is also the arm's rotation range.
+    The apex sits ``preload_mm`` inside the straight profile; the pivot at ``pivot_s_mm``.
+    The defaults reproduce the sandbox's arm to 1e-14 mm; other values follow the same model,
+    with the placement along s (pivot fixed) an assumption.
+    """
+    th = TIP_HEIGHT_MM
+    r = ring_mm / 2
+    a = np.deg2rad(angle_deg)
+    reach = np.hypot(th, length_mm)
+    if not (0 < throw_mm < reach and r > 0 and length_mm > th and arm_thickness_mm >= 0 and 0 < angle_deg < 90):
+        raise ValueError("side spring parameters out of the model's range")
+    delta = np.arcsin(throw_mm / reach) - np.arctan(th / length_mm)
+    sd, cd = np.sin(delta), np.cos(delta)
+    centre = np.array([r, -r])
+    root = np.array([r + r * np.sin(a), -r + r * np.cos(a)])
+    tip_start = root + (length_mm - th) * np.array([sd, cd])
+    apex = root + np.array([length_mm * sd + th * cd, length_mm * cd - th * sd])
+    tip_end_raw = root + (length_mm + th) * np.array([sd, cd])
+    tip_end = apex + (tip_end_raw - apex) * ((th + arm_thickness_mm) / th)
+    # Spring frame (Paper.js, y down) -> (u, s): u = x0 - x with the apex at u = -preload,
+    # s = pivot_s - (y - y_centre) (a point reflection of the Paper frame, as for LEFT).
+    x0 = apex[0] - preload_mm
+    pts = {"pivot": centre, "root": root, "tip_start": tip_start, "apex": apex, "tip_end": tip_end}
+    return Arm(
+        **{k: (float(x0 - p[0]), float(pivot_s_mm - (p[1] - centre[1]))) for k, p in pts.items()},
+        max_angle_deg=float(angle_deg),
+    )
+
+
+def sandbox_arm(double_sided: bool = False, **side_spring) -> Arm:
+    """The sandbox's arm for a single- or double-sided slider (side spring parameters optional).
+
+    A double-sided slider loses the 0.1 mm slider tolerance of side preload.
+    """
+    preload = side_spring.pop("preload_mm", 1.0) - (DOUBLE_OFFSET_MM if double_sided else 0.0)
+    return side_spring_arm(preload_mm=preload, **side_spring)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, Mapping
 
 from station.errors import ProfileError, UsageError
+from station.model import geometry
 from station.model.geometry import Arm, sandbox_arm
 from station.model.profile import Profile, profile_length_mm
 from station.model.springs import BASE_FACTOR, SIDE_FACTOR
@@ -31,6 +32,9 @@ class Mechanism:
     ``exact`` mode; the ``sandbox`` mode ignores it, as the sandbox does).
     ``side_preload_mm`` is how far the arm's apex reaches into a straight profile at rest;
     None means the sandbox's 1.0 mm (single) or 0.9 mm (double: the slider tolerance is lost).
+    ``side_ring_mm``, ``side_length_mm``, ``side_throw_mm``, ``side_arm_thickness_mm`` and
+    ``side_angle_deg`` are the sandbox's side spring model parameters (they shape the arm;
+    the angle is also its rotation range); the ring thickness sets only the coefficient.
     """
 
     left: Profile
@@ -47,6 +51,11 @@ class Mechanism:
     kerf_mm: float = 0.0
     side_preload_mm: float | None = None
     max_deflection_mm: float = MAX_DEFLECTION_MM
+    side_ring_mm: float = geometry.RING_MM
+    side_length_mm: float = geometry.LENGTH_MM
+    side_throw_mm: float = geometry.THROW_MM
+    side_arm_thickness_mm: float = geometry.ARM_THICKNESS_MM
+    side_angle_deg: float = geometry.MAX_ANGLE_DEG
     name: str | None = field(default=None)
 
     def __post_init__(self) -> None:
@@ -69,6 +78,7 @@ class Mechanism:
             raise UsageError("base preload must not be negative")
         if self.side_preload_mm is not None and not -4.0 < self.side_preload_mm < 4.0:
             raise UsageError("side preload must be within +-4 mm")
+        self.arm()  # validates the side spring geometry
         length = self.profile_length_mm
         for side, prof in self.profiles.items():
             if abs(prof.length_mm - length) > 1e-6:
@@ -104,11 +114,20 @@ class Mechanism:
 
     def arm(self) -> Arm:
         """The side spring arm (both sides use the LEFT arm, as the sandbox does)."""
-        arm = sandbox_arm(self.sides == "double")
-        if self.side_preload_mm is None:
-            return arm
-        shift = arm.preload_mm - self.side_preload_mm
-        return Arm(**{k: (getattr(arm, k)[0] + shift, getattr(arm, k)[1]) for k in ("pivot", "root", "tip_start", "apex", "tip_end")})
+        double = self.sides == "double"
+        preload = (1.0 if self.side_preload_mm is None else self.side_preload_mm + (0.1 if double else 0.0))
+        try:
+            return sandbox_arm(
+                double,
+                ring_mm=self.side_ring_mm,
+                length_mm=self.side_length_mm,
+                throw_mm=self.side_throw_mm,
+                arm_thickness_mm=self.side_arm_thickness_mm,
+                angle_deg=self.side_angle_deg,
+                preload_mm=preload,
+            )
+        except ValueError as exc:
+            raise UsageError(f"side spring geometry: {exc}") from exc
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able description (stored in every run file)."""

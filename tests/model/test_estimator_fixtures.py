@@ -67,3 +67,26 @@ def test_base_spring_force_is_the_sandbox_springforce(sandbox_fixture):
         np.testing.assert_allclose(est.base_n, sandbox_fixture["springForce"], rtol=1e-12)
     else:
         assert not est.base_n.any()
+
+
+def test_parametric_arm_is_the_sandbox_arm(sandbox_fixture):
+    from station.model.geometry import sandbox_arm
+
+    arm = sandbox_arm()
+    ref = sandbox_fixture["geometry"]["arm_points_left_frame"]
+    names = {"pivot": "pivot_ring_centre", "root": "arm_root", "tip_start": "tip_start", "apex": "tip_apex", "tip_end": "tip_end"}
+    for ours, theirs in names.items():
+        np.testing.assert_allclose(getattr(arm, ours), (ref[theirs]["u"], ref[theirs]["s"]), atol=1e-12)
+    assert arm.max_angle_deg == sandbox_fixture["parameters"]["side"]["angle"]
+
+
+def test_side_spring_parameters_shape_the_arm():
+    from station.errors import UsageError
+    from station.model.generators import flat
+
+    base = Mechanism(flat()).arm()
+    longer = Mechanism(flat(), side_throw_mm=7.5).arm()
+    assert longer.apex[0] == pytest.approx(-1.0)  # the preload is kept
+    assert longer.pivot[0] > base.pivot[0]  # the ring moves away to throw further
+    with pytest.raises(UsageError):
+        Mechanism(flat(), side_throw_mm=20.0)
