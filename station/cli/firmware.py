@@ -8,10 +8,13 @@ from station.errors import FirmwareInstallError
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("action", choices=["install"], help="install: copy the firmware to a CIRCUITPY drive")
-    parser.add_argument("path", nargs="?", help="the CIRCUITPY drive's folder (default: find it)")
-    parser.add_argument("--force", action="store_true", help="install into a folder without boot_out.txt")
-    parser.add_argument("--dry-run", action="store_true", help="list what would be copied, copy nothing")
+    # A sub-command, not a positional "action": with two positionals argparse consumes the
+    # optional PATH too early, and `install --dry-run PATH` was refused.
+    sub = parser.add_subparsers(dest="action", metavar="install", required=True)
+    install = sub.add_parser("install", help="copy the firmware to a CIRCUITPY drive")
+    install.add_argument("path", nargs="?", help="the CIRCUITPY drive's folder (default: find it)")
+    install.add_argument("--force", action="store_true", help="install into a folder without boot_out.txt")
+    install.add_argument("--dry-run", action="store_true", help="list what would be copied, copy nothing")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -20,8 +20,10 @@ def drive(tmp_path) -> Path:
     return root
 
 
-def test_dry_run_lists_files_and_sizes_and_copies_nothing(drive, capsys):
-    assert main(["firmware", "install", str(drive), "--dry-run"]) == 0
+@pytest.mark.parametrize("order", ["path-first", "option-first"])
+def test_dry_run_lists_files_and_sizes_and_copies_nothing(drive, capsys, order):
+    argv = [str(drive), "--dry-run"] if order == "path-first" else ["--dry-run", str(drive)]
+    assert main(["firmware", "install", *argv]) == 0
     out = capsys.readouterr().out
     for dest in ("boot.py", "code.py", "protocol.py", "lib/adafruit_ads1x15/ads1x15.py",
                  "lib/adafruit_bus_device/i2c_device.py"):
