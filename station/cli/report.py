@@ -18,6 +18,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="pass/fail limits per profile (JSON; see docs/reports.md)")
     parser.add_argument("--mode", choices=("sandbox", "exact"), default="sandbox",
                         help="estimator mode for the comparison (default sandbox)")
+    parser.add_argument("--spring-table", metavar="FILE",
+                        help="lab-calibrated spring table for the estimates (default: the paper's)")
     parser.add_argument("--weber", type=float, default=0.10, metavar="W",
                         help="Weber fraction of the force JND (default 0.10)")
     parser.add_argument("--jnd-floor", type=float, default=0.05, metavar="N",
@@ -31,7 +33,13 @@ def run(args: argparse.Namespace) -> int:
 
     jnd = JND(weber=args.weber, floor_n=args.jnd_floor)
     limits = load_limits(args.limits) if args.limits else None
-    res = build_report(args.batch_dir, args.out, pdf=args.pdf, limits=limits, jnd=jnd, mode=args.mode)
+    table = None
+    if args.spring_table:
+        from station.model.springs import load_table
+
+        table = load_table(args.spring_table)
+    res = build_report(args.batch_dir, args.out, pdf=args.pdf, limits=limits, jnd=jnd,
+                       mode=args.mode, table=table)
     s = res.data.summary
     print(f"batch {res.data.name}: {len(s.profiles)} profile(s), {s.n_cuts} cut(s), "
           f"{sum(len(f.fits) for f in res.data.springs)} spring sample(s), {len(s.flags)} flag(s)")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 from station.errors import ReportError, StationError
 from station.model.batch import Limits
@@ -85,10 +85,11 @@ def build_report(
     limits: Mapping[str, Limits] | None = None,
     jnd: JND | None = None,
     mode: str = "sandbox",
+    table: Any = None,
 ) -> ReportFiles:
     """Analyse ``batch_dir`` and write ``report.html``, the CSVs and (``pdf``) ``report.pdf``."""
     batch = Path(batch_dir)
-    data = collect_batch(batch, limits=limits, jnd=jnd, mode=mode)
+    data = collect_batch(batch, limits=limits, jnd=jnd, mode=mode, table=table)
     out = _prepare_out(Path(out_dir), batch)
     try:
         csvs = tables.write_all(data, out)

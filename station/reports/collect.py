@@ -270,6 +270,8 @@ class BatchData:
     springs: tuple[SpringFamily, ...]
     skipped: tuple[str, ...]
     """Files that could not be read or analysed, each with the reason."""
+    estimator: str = ""
+    """How the estimates were made (mode and spring table), for the provenance."""
 
 
 def _profile_key(run: Any) -> str:
@@ -310,8 +312,11 @@ def collect_batch(
     limits: Mapping[str, Limits] | None = None,
     jnd: JND | None = None,
     mode: str = "sandbox",
+    table: Any = None,
 ) -> BatchData:
     """Read every run in ``folder`` (``*.h5``, not recursive) and analyse the batch.
+
+    ``table`` is a lab-calibrated SpringTable for the estimates (default: the paper's).
 
     Mechanism runs are grouped by sample name (one profile, its cuts); spring runs by family.
     Unreadable files are skipped with their reason; an empty folder is a ReportError.
@@ -357,7 +362,7 @@ def collect_batch(
         est = None
         if mech is not None:
             try:
-                est = estimate_of(mech, mode=mode)
+                est = estimate_of(mech, mode=mode, table=table)
             except StationError as exc:
                 skipped.append(f"{name}: no estimate ({exc})")
         lim = None
@@ -404,6 +409,11 @@ def collect_batch(
         profile_runs=profile_runs,
         springs=tuple(families),
         skipped=tuple(skipped),
+        estimator=f"built-in estimator, {mode} mode; spring coefficients: "
+        + ("paper Tables 1-2" if table is None else
+           f"{getattr(table, 'source', 'lab')} table"
+           + (f" of {table.date}" if getattr(table, "date", None) else "")
+           + (f" ({table.notes})" if getattr(table, "notes", "") else "")),
     )
 
 

@@ -184,6 +184,7 @@ def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
         ("Station versions", join(_distinct(m.get("station_version") for m in metas))),
         ("Firmware", join(_distinct(m.get("firmware") for m in metas))),
         ("Calibrations", join(_distinct(m.get("calibration") for m in metas))),
+        ("Estimates", esc(data.estimator) if data.estimator else '<span class="muted">—</span>'),
         ("Rigs and sources", join(_distinct(f"{m.get('rig') or '?'} / {m.get('source') or '?'}" for m in metas))),
         ("Report generated", esc(f"{_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')} "
                                  f"by station {__version__}")),
