@@ -149,3 +149,27 @@ def test_over_deflection_and_exceed_are_warned():
     est = estimate(Mechanism(tall), fabrication_checks=False)
     assert any("past its 4 mm maximum" in w or "exceeds" in w for w in est.warnings)
     assert "exceed" in est.status or est.sides["left"].deflection_mm.max() > 4
+
+
+@st.composite
+def polylines(draw):
+    n = draw(st.integers(1, 12))
+    gaps = draw(st.lists(st.floats(0.05, 3.0), min_size=n, max_size=n))
+    us = draw(st.lists(st.floats(-3.5, 3.5), min_size=n, max_size=n))
+    s = np.cumsum(gaps)
+    s = 0.2 + s * (16.0 / (s[-1] + gaps[0]))
+    pts = [(0.0, 0.0)] + [(float(u), float(x)) for u, x in zip(us, s)] + [(0.0, 16.5)]
+    return Profile.validated(pts, length_mm=16.5)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(polylines(), st.one_of(st.none(), polylines()), st.sampled_from(["sandbox", "exact"]), st.booleans())
+def test_any_valid_profile_gives_a_finite_curve(left, right, mode, base):
+    est = estimate(Mechanism(left, right=right, base_spring=base), mode=mode)
+    assert np.isfinite(est.forward_n).all() and np.isfinite(est.reverse_n).all()
+    assert (est.forward_n >= est.reverse_n - 1e-12).all()  # friction never helps the press
+    assert len(est.status) == len(est.d_mm) == 51
+    for side in est.sides.values():
+        assert (side.deflection_mm >= 0).all() and (side.friction_n >= 0).all()
+        ok = np.array([x == "contact" for x in side.status])
+        assert np.isfinite(side.contact_s_mm[ok]).all() and np.isnan(side.contact_s_mm[~ok]).all()
