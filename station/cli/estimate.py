@@ -19,7 +19,6 @@ from station.cli._mechanism_args import (
     add_mechanism_arguments,
     load_left_profile,
     mechanism_from_args,
-    profile_length_from_args,
     spring_table_from_args,
 )
 from station.errors import UsageError
@@ -55,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--step must be positive, got {args.step:g}")
     if args.friction is not None and not 0 <= args.friction < 2:
         raise UsageError(f"--friction must be in [0, 2), got {args.friction:g}")
-    profile_length_from_args(args)
     table = spring_table_from_args(args)
     lefts = [load_left_profile(p, args) for p in args.profiles] or [_example_profile(args)]
     mechs = [mechanism_from_args(args, left) for left in lefts]

@@ -24,7 +24,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from station.errors import EstimatorError, SpringTableError
+from station.errors import EstimatorError
 from station.model import springs
 from station.model._sandbox import CONTACT, EXCEED, NO_CONTACT, Contact, sandbox_contact
 from station.model.mechanism import Mechanism
@@ -128,22 +128,17 @@ def displacements(travel_mm: float, step_mm: float) -> np.ndarray:
         raise EstimatorError(f"the travel ({travel_mm:g} mm) is not a whole number of steps of {step_mm:g} mm")
     if count > 100_000:
         raise EstimatorError(f"step {step_mm:g} mm gives {count + 1} samples; the limit is 100001")
-    if step_mm == DEFAULT_STEP_MM:
-        return np.arange(count + 1) * (1 / 5)
     return np.arange(count + 1) * step_mm
 
 
 def spring_coefficients(mech: Mechanism, table: springs.SpringTable | None = None) -> tuple[float, float]:
     """(k_side, k_base) in N/mm: a lab table's adjusted slopes, else FEA x the mechanism's factors."""
-    try:
-        if table is not None:
-            k_side = springs.side_k(mech.side_thickness_mm, table)
-            k_base = springs.base_k(mech.base_width_mm, mech.base_thickness_mm, table)
-        else:
-            k_side = mech.side_factor * springs.side_fea_slope(mech.side_thickness_mm)
-            k_base = mech.base_factor * springs.base_fea_slope(mech.base_width_mm, mech.base_thickness_mm)
-    except SpringTableError:
-        raise
+    if table is not None:
+        k_side = springs.side_k(mech.side_thickness_mm, table)
+        k_base = springs.base_k(mech.base_width_mm, mech.base_thickness_mm, table)
+    else:
+        k_side = mech.side_factor * springs.side_fea_slope(mech.side_thickness_mm)
+        k_base = mech.base_factor * springs.base_fea_slope(mech.base_width_mm, mech.base_thickness_mm)
     return k_side, k_base
 
 
