@@ -28,6 +28,8 @@ ESTIMATE = "#1f2328"
 CUT_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442")
 BAND = "#0072B2"
 
+SVG_FONTS = "'DejaVu Sans', 'Segoe UI', 'Helvetica Neue', Helvetica, Arial, sans-serif"
+
 RC = {
     "font.family": ["DejaVu Sans"],
     "font.size": 8.5,
@@ -70,6 +72,9 @@ def to_svg(fig: Figure) -> str:
     svg = buf.getvalue()
     svg = svg[svg.index("<svg"):]
     svg = re.sub(r"<metadata>.*?</metadata>", "", svg, flags=re.S)
+    # Text stays text (svg.fonttype none): name fallbacks so that a browser without DejaVu Sans
+    # uses a sans-serif face, not its default serif.
+    svg = svg.replace("font-family: 'DejaVu Sans'", f"font-family: {SVG_FONTS}")
     prefix = f"f{next(_svg_counter)}-"
     ids = set(re.findall(r'\bid="([^"]+)"', svg))
     if ids:
