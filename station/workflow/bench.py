@@ -23,6 +23,8 @@ from station.workflow.readings import Readout, RecordResult, Trace
 
 TARE_WINDOW_S = 0.4
 CAPTURE_WINDOW_S = 0.5
+#: standard gravity (m/s²): a known mass in grams weighs mass / 1000 × g newtons
+STANDARD_GRAVITY = 9.80665
 
 
 class Bench:
@@ -268,8 +270,21 @@ class Bench:
         if self._monitor is not None:
             self._monitor.set_calibration(calibration)
 
-    def capture(self, kind: str) -> np.ndarray:
-        """A quiet window of raw readings for a calibration point (force: A0; disp: A1, A2)."""
+    def capture(self, kind: str, nominal: float | None = None) -> np.ndarray:
+        """A quiet window of raw readings for a calibration point (force: A0; disp: A1, A2).
+
+        ``nominal`` is the point's known value (grams on the force sensor, or the stop's
+        position in mm); on the virtual rig the station itself puts the mass on or moves the
+        slider there."""
+        if self.virtual is not None:
+            if kind == "force":
+                self.virtual.pose(force_n=(nominal or 0.0) / 1000.0 * STANDARD_GRAVITY)
+            else:
+                self.virtual.pose(disp_mm=nominal or 0.0)
+            self._last_trace = None
+            self.mounted_label = "calibration"
+            self.mounted_estimate = None
+            self._window(0.2)  # let the readings that predate the new pose go by
         window = self._window(CAPTURE_WINDOW_S)
         if kind == "force":
             return window[:, 3]

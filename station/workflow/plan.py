@@ -75,6 +75,30 @@ class SideSpec:
             raise PlanError(f"unknown profile side keys: {', '.join(sorted(d))}")
         return cls(generator=generator, params=tuple(sorted(d.items())), file=file, points=points)
 
+    @classmethod
+    def parse(cls, text: str) -> SideSpec:
+        """A side as typed: a profile file (``slider.svg``, ``left.json``) or a generator
+        with keyword values (``sawtooth teeth=4 height_mm=0.8``)."""
+        words = text.split()
+        if not words:
+            raise PlanError("give a profile file or a generator name")
+        head, rest = words[0], words[1:]
+        if head.lower().endswith((".svg", ".json")) and not rest:
+            return cls(file=head)
+        params: dict[str, Any] = {}
+        for word in rest:
+            key, sep, value = word.partition("=")
+            if not sep or not key:
+                raise PlanError(f"write generator options as name=value, not {word!r}")
+            params[key] = _number(value)
+        return cls(generator=head, params=tuple(sorted(params.items())))
+
+    def absolute(self, base_dir: Path | None) -> SideSpec:
+        """The same side with its file resolved against ``base_dir`` (for a copied plan)."""
+        if self.file is None or base_dir is None or Path(self.file).is_absolute():
+            return self
+        return replace(self, file=str((base_dir / self.file).resolve()))
+
     def to_dict(self) -> dict[str, Any]:
         if self.generator is not None:
             return {"generator": self.generator, **dict(self.params)}
@@ -103,6 +127,19 @@ class SideSpec:
         else:
             profile = Profile(points=self.points, name=name)
         return replace(profile, name=name) if getattr(profile, "name", name) != name else profile
+
+
+def _number(text: str) -> Any:
+    """A typed option value: int, float, true/false, or the text itself."""
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 @dataclass(frozen=True)
@@ -235,6 +272,16 @@ class BatchPlan:
 
     def with_changes(self, **changes: Any) -> BatchPlan:
         return replace(self, **changes)
+
+    def with_absolute_files(self) -> BatchPlan:
+        """The plan with every profile file as an absolute path, so a copy of it saved in
+        another folder (the batch folder) still finds them."""
+        profiles = tuple(
+            replace(p, left=p.left.absolute(self.base_dir),
+                    right=p.right.absolute(self.base_dir) if p.right else None)
+            for p in self.profiles
+        )
+        return replace(self, profiles=profiles)
 
     # -- TOML -------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

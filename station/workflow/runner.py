@@ -125,7 +125,7 @@ class BatchRunner:
         batch_dir = Path(runs_dir) / plan.name
         if (batch_dir / STATE_FILE).exists():
             runner = cls.resume(batch_dir)
-            if runner.plan.to_dict() != plan.to_dict():
+            if runner.plan.to_dict() != plan.with_absolute_files().to_dict():
                 # A different plan under the same name: resuming would mix two batches.
                 raise PlanError(
                     f"the folder {batch_dir} already holds a different batch named "
@@ -377,4 +377,4 @@ class BatchRunner:
         write_text_atomic(self.batch_dir / STATE_FILE, json.dumps(state, indent=2) + "\n")
 
     def _save_plan(self) -> None:
-        write_text_atomic(self.batch_dir / PLAN_FILE, self.plan.to_toml())
+        write_text_atomic(self.batch_dir / PLAN_FILE, self.plan.with_absolute_files().to_toml())

@@ -70,6 +70,16 @@ class VirtualBench:
         self._mount(make_source(variant.rig, None, seed=self.seed, cut=sample, cycles=cycles,
                                 t0_s=self._now_s(), **pace, **dims))
 
+    def pose(self, *, force_n: float = 0.0, disp_mm: float = 0.0) -> None:
+        """Hold the rig still: a known load on the force sensor, the slider at ``disp_mm``
+        (what the technician does for each point of a two-point calibration)."""
+        from station.sim import sensors
+        from station.sim.rig import RestingBench
+
+        supply_v = 5.0
+        ratio = float(sensors.pot_ratio(sensors.POT_ZERO_MM + disp_mm, 0.0015))
+        self._mount(RestingBench(sensors.force_to_volts(force_n), supply_v * ratio, supply_v))
+
     def _mount(self, source) -> None:
         if self.rig is None:
             self.start()

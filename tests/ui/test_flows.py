@@ -192,3 +192,75 @@ async def _test_rig_back_within_the_run_continues_it(tmp_path):
     assert run.status == "ok"
     kinds = set(run.events["kind"]) if len(run.events) else set()
     assert {"disconnect", "reconnect"} <= kinds
+
+
+def test_guided_calibration_on_the_virtual_rig(tmp_path, quick_pilot):
+    asyncio.run(_test_guided_calibration_on_the_virtual_rig(tmp_path))
+
+
+async def _test_guided_calibration_on_the_virtual_rig(tmp_path):
+    from station.acquire.config import StationConfig
+
+    app = _app(tmp_path / "runs", plan=_one_profile(), start="rig")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("c")  # force: unloaded, then a 200 g mass
+        await pilot.pause(0.1)
+        await pilot.press("enter")
+        await _until(pilot, lambda: "step 2 of 2" in str(app.screen.query_one("#cal-title").render()),
+                     what="step 2")
+        app.screen.query_one("#cal-value").value = "200"
+        await pilot.press("enter")
+        await _until(pilot, lambda: type(app.screen).__name__ == "RigScreen", what="the dialog to close")
+
+        await pilot.press("d")  # displacement: stops at 0 and 10 mm
+        await pilot.pause(0.1)
+        await pilot.press("enter")
+        await _until(pilot, lambda: "step 2 of 2" in str(app.screen.query_one("#cal-title").render()),
+                     what="step 2")
+        await pilot.press("enter")
+        await _until(pilot, lambda: type(app.screen).__name__ == "RigScreen", what="the dialog to close")
+        assert any("Calibration saved" == n.title for n in app._notifications)
+
+    config = StationConfig.load()  # STATION_CONFIG points into tmp_path
+    force = config.force_calibration()
+    assert force.method.startswith("two-point")
+    # the virtual Vernier follows the stock calibration: -4.9 N/V
+    assert abs(force.slope_n_per_v + 4.9) < 0.05
+    disp = config.displacement_calibration()
+    assert disp.method.startswith("two-point")
+    # 0 and 10 mm on the virtual pot: 30 mm per unit ratio, within its 0.15 % S-curve
+    assert abs(disp.slope_mm - 30.0) < 0.5
+
+
+def test_plan_a_batch_and_save_it(tmp_path, quick_pilot):
+    asyncio.run(_test_plan_a_batch_and_save_it(tmp_path))
+
+
+async def _test_plan_a_batch_and_save_it(tmp_path):
+    from station.workflow.plan import load_plan
+
+    bench = Bench(tmp_path / "runs", port_lister=lambda: [])
+    app = StationApp(bench, plan=_one_profile(name="planned"), start="batch", connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("a")
+        await pilot.pause(0.1)
+        app.screen.query_one("#text").value = "sawtooth teeth=3 height_mm=0.6 double"
+        await pilot.press("enter")
+        await pilot.pause(0.1)
+        assert [p.label for p in app.plan.profiles] == ["A", "B"]
+        await pilot.press("e")
+        await pilot.pause(0.1)
+        app.screen.query_one("#text").value = "2 x 4"
+        await pilot.press("enter")
+        await pilot.pause(0.1)
+        assert (app.plan.cuts, app.plan.cycles) == (2, 4)
+        assert "2 cuts, 4 cycles" in str(app.screen.query_one("#plan-title").render())
+        await pilot.press("s")
+        await pilot.pause(0.1)
+        app.screen.query_one("#text").value = str(tmp_path / "week.toml")
+        await pilot.press("enter")
+        await pilot.pause(0.1)
+    saved = load_plan(tmp_path / "week.toml")
+    assert saved.profiles[1].left.generator == "sawtooth" and saved.profiles[1].symmetric
+    assert (saved.cuts, saved.cycles) == (2, 4)

@@ -52,3 +52,29 @@ def test_bad_plans_say_why(tmp_path, text, reason):
 def test_next_label():
     assert next_label([]) == "A"
     assert next_label(["A", "B"]) == "C"
+
+
+def test_sides_as_typed():
+    side = SideSpec.parse("sawtooth teeth=4 height_mm=0.8 rising=false")
+    assert side.generator == "sawtooth"
+    assert dict(side.params) == {"teeth": 4, "height_mm": 0.8, "rising": False}
+    assert SideSpec.parse("left.svg").file == "left.svg"
+    with pytest.raises(StationError, match="name=value"):
+        SideSpec.parse("bump 1.2")
+
+
+def test_a_plan_copied_into_the_batch_folder_still_finds_its_files(tmp_path):
+    from station.workflow.runner import BatchRunner
+
+    (tmp_path / "plans").mkdir()
+    (tmp_path / "plans" / "left.json").write_text(
+        '{"points": [[0, 0], [0, 4.5], [0.8, 10], [0, 14.5], [0, 16.5]], "name": "left"}'
+    )
+    plan_path = tmp_path / "plans" / "p.toml"
+    plan_path.write_text('name = "files"\n[[profiles]]\nlabel = "A"\nleft = { file = "left.json" }\n')
+    plan = load_plan(plan_path)
+    runner = BatchRunner.open(plan, tmp_path / "runs")
+    resumed = BatchRunner.resume(runner.batch_dir)
+    mech = resumed.plan.profiles[0].build(resumed.plan.base_dir)
+    assert mech.left.points[2] == (0.8, 10.0)
+    assert BatchRunner.open(plan, tmp_path / "runs").plan.name == "files"  # same plan: resumes

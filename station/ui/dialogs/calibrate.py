@@ -95,7 +95,7 @@ class CalibrationDialog(ModalScreen[str | None]):
     def capture(self, nominal: float | None) -> None:
         bench = self.app.bench
         try:
-            raw = bench.capture(self.kind)
+            raw = bench.capture(self.kind, nominal)
             self._points.append((raw, nominal))
             if len(self._points) < 2:
                 self.app.call_from_thread(self._next)

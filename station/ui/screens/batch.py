@@ -41,6 +41,8 @@ class BatchScreen(PlanActions, StationScreen):
         Binding("l", "load", "Load"),
         Binding("s", "save", "Save"),
         Binding("e", "edit", "Cuts×cycles"),
+        Binding("a", "add", "Add profile", show=False),
+        Binding("d", "drop", "Drop last", show=False),
         Binding("u", "resume", "Resume"),
     ]
 
@@ -163,7 +165,7 @@ class BatchScreen(PlanActions, StationScreen):
             return runner is not None and runner.phase is Phase.REVIEW and not self._busy
         if action == "stop":
             return self._busy
-        if action in ("load", "edit"):
+        if action in ("load", "edit", "add", "drop"):
             return runner is None
         if action == "save":
             return not self._busy

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
-from station.workflow.plan import load_plan, save_plan
+from station.workflow.plan import BatchPlan, ProfileSpec, SideSpec, load_plan, next_label, save_plan
 from station.workflow.runner import BatchRunner
 
 
@@ -100,3 +100,52 @@ class PlanActions:
                        f"{plan.cuts} x {plan.cycles}"),
             chosen,
         )
+
+    def action_add(self) -> None:
+        """Add a profile to the plan: a file or a generator, 'double' for both sides."""
+        if self.runner is not None:
+            return
+
+        def chosen(text: str | None) -> None:
+            if not text or not text.strip():
+                return
+            words = text.split()
+            symmetric = words[-1].lower() in ("double", "symmetric")
+            if symmetric:
+                words = words[:-1]
+            try:
+                side = SideSpec.parse(" ".join(words))
+                plan = self.app.plan
+                labels = [p.label for p in plan.profiles] if plan else []
+                name = side.generator or Path(side.file).stem
+                spec = ProfileSpec(next_label(labels), name, side, symmetric=symmetric)
+                spec.build(plan.base_dir if plan else Path.cwd())  # refuse it now if it is bad
+                if plan is None:
+                    plan = BatchPlan(name="batch", profiles=(spec,), base_dir=Path.cwd())
+                else:
+                    plan = plan.with_changes(profiles=plan.profiles + (spec,))
+            except StationError as exc:
+                self.app.show_error(exc)
+                return
+            self.app.plan = plan
+            self.refresh_view()
+            self.notify(f"Added profile {spec.title}.")
+
+        self.app.push_screen(
+            TextDialog(
+                "Add a profile",
+                "A profile file (slider.svg, left.json) or a generator with options "
+                "(sawtooth teeth=4 height_mm=0.8); end with 'double' for both sides.",
+                placeholder="bump height_mm=1.0 double",
+            ),
+            chosen,
+        )
+
+    def action_drop(self) -> None:
+        """Remove the last profile of the plan (before the batch starts)."""
+        plan = self.app.plan
+        if self.runner is not None or plan is None or len(plan.profiles) < 2:
+            return
+        self.app.plan = plan.with_changes(profiles=plan.profiles[:-1])
+        self.refresh_view()
+        self.notify(f"Removed profile {plan.profiles[-1].title}.")
