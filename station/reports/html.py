@@ -242,97 +242,110 @@ def summary_section(data: BatchData, n: Figures) -> str:
         caption=n.caption("Batch summary. Peak force as mean ± SD across cuts; RMSE relative to the "
                           "estimate's peak (press vs forward curve); gain a of measured = a·estimate + b."),
     )
-    flags = "".join(
-        f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>'
-        for f in data.summary.flags
-    )
     skipped = ""
     if data.skipped:
         skipped = ("<h3>Files not included</h3><ul class=flags>"
                    + "".join(f"<li>{esc(s)}</li>" for s in data.skipped) + "</ul>")
-    flag_html = f"<h3>Flags</h3><ul class=flags>{flags}</ul>" if flags else "<p class=ok>No flags: every cut agrees with its siblings.</p>"
+    flag_html = flag_list(data.summary.flags, "No flags: every cut agrees with its siblings.")
     return f'<section id="summary"><h2>1. Summary</h2>{intro}{tab}{flag_html}{skipped}</section>'
 
 
-def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg: str,
-                    overlay_svg: str, n: Figures) -> str:
-    est = p.estimate
-    mode = esc(getattr(est, "mode", "")) if est is not None else ""
-    lim = ""
-    if p.limits is not None:
-        L = p.limits
-        ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
-        lim = (f" Limits: ±max({pct(L.tolerance_rel, 0)}, {num(L.tolerance_n, 2, 'N')}) around {ref}, "
-               f"{pct(L.min_inside, 0)} of the press curve inside. {badge(p.passed)}")
-    figs = (
-        '<div class="figrow">'
-        + n.figure(profile_svg, f"Edge profile of {esc(p.name)} in the (u, s) frame.", "narrow")
-        + n.figure(overlay_svg,
-                   f"{esc(p.name)}: measured cuts (press solid, release dashed, bin means on the "
-                   f"estimator's grid) over the built-in estimate{' (' + mode + ' mode)' if mode else ''}"
-                   " (forward solid black, reverse dashed) and the mean ± SD band of the cuts"
-                   + ("; below, each cut's press error against the forward estimate, inside the grey "
-                      "band it is not perceptible (JND)." if est is not None else "."))
-        + "</div>"
+def flag_list(flags: Sequence[str], none_text: str) -> str:
+    """Flags as a list (deviations and failures marked), or a green note when there are none."""
+    if not flags:
+        return f"<p class=ok>{esc(none_text)}</p>"
+    items = "".join(
+        f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>' for f in flags
     )
+    return f"<h3>Flags</h3><ul class=flags>{items}</ul>"
+
+
+def _ranges(rs: Sequence[tuple[float, float]]) -> str:
+    return ", ".join(f"{a:.1f}–{b:.1f}" for a, b in rs) or "none"
+
+
+def metrics_table(p: ProfileSummary, n: Figures) -> str:
     head = ["Metric"] + [f"Cut {c.label}" for c in p.cuts] + ["Mean", "SD", "CV"]
     rows = []
     for s in p.stats:
         unit = f" ({s.unit})" if s.unit else ""
-        fmt = (lambda v: pct(v)) if s.key == "rmse_rel" else (lambda v: num(v))
+        fmt = pct if s.key == "rmse_rel" else num
         rows.append([esc(s.label + unit)] + [fmt(v) for v in s.values]
                     + [fmt(s.mean), fmt(s.sd), pct(s.cv) if s.cv is not None else "—"])
     if any(c.inside_fraction is not None for c in p.cuts):
         rows.append(["Inside tolerance band"] + [pct(c.inside_fraction, 0) for c in p.cuts] + ["", "", ""])
         rows.append(["Verdict"] + [badge(c.passed) for c in p.cuts] + ["", "", ""])
-    mtab = table(head, rows, numeric=tuple(range(1, len(head))),
+    return table(head, rows, numeric=tuple(range(1, len(head))),
                  caption=n.caption(f"Metrics of {esc(p.name)} per cut, with mean, SD and CV across cuts."))
-    ex_rows = []
+
+
+def extrema_table(p: ProfileSummary, n: Figures) -> str:
+    rows = []
+    jnd = None
     for c in p.cuts:
         if c.comparison is None:
             continue
+        jnd = c.comparison.jnd
         for e in c.comparison.extrema:
-            ex_rows.append([esc(c.label), esc(e.kind), num(e.est_disp_mm, 2), num(e.est_force_n),
-                            num(e.meas_disp_mm, 2), num(e.meas_force_n),
-                            num(e.disp_err_mm, 2), num(e.force_err_n),
-                            "—" if e.perceptible is None else ("yes" if e.perceptible else "no")])
-    jnd = p.cuts[0].comparison.jnd if p.cuts and p.cuts[0].comparison else None
-    extab = ""
-    if ex_rows:
-        extab = table(
-            ["Cut", "Kind", "Est. d (mm)", "Est. F (N)", "Meas. d (mm)", "Meas. F (N)", "Δd (mm)",
-             "ΔF (N)", "Perceptible"],
-            ex_rows, numeric=(2, 3, 4, 5, 6, 7),
-            caption=n.caption(
-                "Peaks and valleys of the estimate and the measured extremum each lines up with "
-                f"(within 1.5 mm). Perceptible: |ΔF| above the JND (Weber fraction "
-                f"{pct(jnd.weber if jnd else 0.1, 0)}, floor {num(jnd.floor_n if jnd else 0.05, 2, 'N')})."),
-        )
-    st_rows = []
-    for c in p.cuts:
-        cm = c.comparison
-        if cm is None:
-            continue
-        fmt_r = lambda rs: ", ".join(f"{a:.1f}–{b:.1f}" for a, b in rs) or "none"  # noqa: E731
-        st_rows.append([esc(c.label), num(cm.hysteresis_meas_nmm, 2), num(cm.hysteresis_est_nmm, 2),
-                        esc(fmt_r(cm.sticking_meas_mm)), esc(fmt_r(cm.sticking_est_mm))])
-    sttab = ""
-    if st_rows:
-        sttab = table(["Cut", "Hysteresis meas. (N·mm)", "Hysteresis est. (N·mm)",
-                       "Sticking meas. (mm)", "Sticking est. (mm)"], st_rows, numeric=(1, 2),
-                      caption=n.caption("Hysteresis (area between press and release) and sticking "
-                                        "ranges, measured and estimated (see Methods)."))
+            rows.append([esc(c.label), esc(e.kind), num(e.est_disp_mm, 2), num(e.est_force_n),
+                         num(e.meas_disp_mm, 2), num(e.meas_force_n), num(e.disp_err_mm, 2),
+                         num(e.force_err_n),
+                         "—" if e.perceptible is None else ("yes" if e.perceptible else "no")])
+    if not rows or jnd is None:
+        return ""
+    return table(
+        ["Cut", "Kind", "Est. d (mm)", "Est. F (N)", "Meas. d (mm)", "Meas. F (N)", "Δd (mm)",
+         "ΔF (N)", "Perceptible"],
+        rows, numeric=(2, 3, 4, 5, 6, 7),
+        caption=n.caption(
+            "Peaks and valleys of the estimate and the measured extremum each lines up with "
+            f"(within 1.5 mm; unmatched: —). Perceptible: |ΔF| above the JND (Weber fraction "
+            f"{pct(jnd.weber, 0)}, floor {num(jnd.floor_n, 2, 'N')})."),
+    )
+
+
+def hysteresis_table(p: ProfileSummary, n: Figures) -> str:
+    rows = [[esc(c.label), num(c.comparison.hysteresis_meas_nmm, 2),
+             num(c.comparison.hysteresis_est_nmm, 2), esc(_ranges(c.comparison.sticking_meas_mm)),
+             esc(_ranges(c.comparison.sticking_est_mm))]
+            for c in p.cuts if c.comparison is not None]
+    if not rows:
+        return ""
+    return table(["Cut", "Hysteresis meas. (N·mm)", "Hysteresis est. (N·mm)",
+                  "Sticking meas. (mm)", "Sticking est. (mm)"], rows, numeric=(1, 2),
+                 caption=n.caption("Hysteresis (area between press and release) and sticking "
+                                   "ranges, measured and estimated (see Methods)."))
+
+
+def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg: str,
+                    overlay_svg: str, n: Figures) -> str:
+    est = p.estimate
+    meta = f"{p.n_cuts} cut(s)."
+    if getattr(est, "name", None):
+        meta += f" Mechanism: {esc(est.name)}."
+    if p.limits is not None:
+        L = p.limits
+        ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
+        meta += (f" Limits: ±max({pct(L.tolerance_rel, 0)}, {num(L.tolerance_n, 2, 'N')}) around "
+                 f"{ref}, {pct(L.min_inside, 0)} of the press curve inside. {badge(p.passed)}")
+    if est is not None:
+        overlay_caption = (
+            f"{esc(p.name)}: measured cuts (press solid, release dashed; bin means on the estimator's "
+            f"grid) over the built-in estimate ({esc(est.mode)} mode; forward solid black, reverse "
+            "dashed) and the mean ± SD band of the cuts; below, each cut's press error against the "
+            "forward estimate: inside the grey band it is not perceptible (JND).")
+    else:
+        overlay_caption = (f"{esc(p.name)}: measured cuts (press solid, release dashed) and their "
+                           "mean ± SD band; no profile in the run files, so no estimate.")
+    figs = ('<div class="figrow">'
+            + n.figure(profile_svg, f"Edge profile of {esc(p.name)} in the (u, s) frame.", "narrow")
+            + n.figure(overlay_svg, overlay_caption) + "</div>")
     files = ", ".join(f"<code>{esc(Path(r.path).name)}</code>" for r in runs)
-    flags = "".join(f'<li class="{"bad" if "FAIL" in f or "deviates" in f else ""}">{esc(f)}</li>' for f in p.flags)
-    flag_html = f"<h3>Flags</h3><ul class=flags>{flags}</ul>" if flags else "<p class=ok>No flags for this profile.</p>"
-    mech = ""
-    m = getattr(est, "name", None)
-    if m:
-        mech = f" Mechanism: {esc(m)}."
     return (f'<section class="profile" id="{anchor(p.name)}"><h2>{i}. Profile {esc(p.name)}</h2>'
-            f'<p class="meta">{p.n_cuts} cut(s).{mech}{lim}</p>'
-            f"{figs}{mtab}{extab}{sttab}{flag_html}"
-            f'<p class="meta">Run files: {files}</p></section>')
+            f'<p class="meta">{meta}</p>{figs}'
+            + metrics_table(p, n) + extrema_table(p, n) + hysteresis_table(p, n)
+            + flag_list(p.flags, "No flags for this profile.")
+            + f'<p class="meta">Run files: {files}</p></section>')
 
 
 def _stroke_range(fit: Any) -> str:
