@@ -233,6 +233,8 @@ class Bench:
         """Frames and corrupt frames of the connection; missing samples and resets of the
         stream being read (the recording's while recording, else the monitor's)."""
         client = self._client
+        if client is None:
+            return {}
         dec = client.stats
         acq, monitor = self._acq, self._monitor
         proc = acq.processor if acq is not None else (monitor.processor if monitor else None)
