@@ -157,3 +157,18 @@ def test_golden_run_limits(tmp_path):
     assert main(["report", str(runs / "lot"), "--out", str(out), "--limits", str(limits)]) == 0
     rows = list(csv.DictReader((out / "metrics.csv").open()))
     assert [r["passed"] for r in rows] == ["yes", "yes", "no"]
+
+
+def test_batches_without_estimates_or_without_profiles(tmp_path):
+    from report_runs import cycles_of, write_run
+
+    runs = tmp_path / "runs"
+    x, d, s = cycles_of(4.0)
+    write_run(runs, sample="imported", cut=1, batch="noest", disp=x, force=0.3 * x, direction=d, stroke=s)
+    res = build_report(runs / "noest", tmp_path / "o1", pdf=True)
+    page = res.html.read_text()
+    assert "no estimate" in page and res.pdf.exists()
+    spring_batch(runs, batch="springs_only")
+    res = build_report(runs / "springs_only", tmp_path / "o2")
+    assert res.data.summary.profiles == () and len(res.data.springs) == 1
+    assert "Side springs" in res.html.read_text()
