@@ -112,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
         rng = f"{f.range_mm[0]:.2f}–{f.range_mm[1]:.2f}"
         print(f"{f.label[:24]:<24} {(i.variant if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
               f"{f.residual_rms_n:>8.4f} {f.onset_mm:>7.3f} {rng:>13} {fea_s:>7} {fac:>7}")
+        if f.strokes:
+            print(f"{'':<24}   per stroke: k " + ", ".join(f"{x.k_n_per_mm:.4f}" for x in f.strokes) + " N/mm")
     s = summary
     line = f"{kind} springs, {s.n_samples} sample(s): k = {s.k_mean_n_per_mm:.4f} N/mm (SD {s.k_sd_n_per_mm:.4f})"
     if s.factor_mean is not None:
