@@ -289,7 +289,7 @@ def _nearest_t_cubic(path: CubicPath, k: np.ndarray, q: np.ndarray) -> np.ndarra
     pts = path.point(np.repeat(k[:, None], len(ts), axis=1), np.broadcast_to(ts, (len(k), len(ts))))
     d2 = ((pts - q[:, None, :]) ** 2).sum(axis=-1)
     t = ts[np.argmin(d2, axis=1)]
-    for _ in range(8):
+    for _ in range(5):  # from a 1/32 grid start, Newton reaches machine precision in 4
         p = path.point(k, t)
         d1 = path.derivative(k, t)
         tt = t[:, None]

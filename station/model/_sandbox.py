@@ -93,8 +93,12 @@ class _PrunedGaps:
         self.spacing = seg / (len(self.samples) - 1)
 
     def _gap_pairs(self, di: np.ndarray, pts: np.ndarray, theta_deg: np.ndarray) -> np.ndarray:
-        q = rotate(pts, self.pivot, np.deg2rad(theta_deg))
-        return self.path.gap(q[:, 0], q[:, 1] + self.d[di])
+        th = np.deg2rad(theta_deg)
+        c, s = np.cos(th), np.sin(th)
+        pu, ps = self.pivot
+        du = pts[:, 0] - pu
+        ds = pts[:, 1] - ps
+        return self.path.gap(pu + du * c - ds * s, ps + du * s + ds * c + self.d[di])
 
     def _store(self, r: np.ndarray, c: np.ndarray, g: np.ndarray, theta: np.ndarray) -> None:
         self.g2[r, c] = self.g[r, c]
