@@ -43,8 +43,8 @@ def human(d: dict) -> str:
         f"  release         {rng(d['release'])}",
         f"  peak force      {d['peak_force_n']:.3f} N at {d['peak_disp_mm']:.2f} mm",
         f"  tactile peak    {_pt(d['tactile_peak'])}",
-        f"  force drop      " + ("—" if d["drop_n"] is None else
-                                 f"{d['drop_n']:.3f} N (snap ratio {100 * d['snap_ratio']:.0f} %)"),
+        "  force drop      " + ("—" if d["drop_n"] is None else f"{d['drop_n']:.3f} N"
+                                 + ("" if d["snap_ratio"] is None else f" (snap ratio {100 * d['snap_ratio']:.0f} %)")),
         f"  bottom-out      {_pt(d['bottom_out'])}",
         f"  travel          {d['travel_mm']:.2f} mm",
         f"  hysteresis      " + ("—" if d["hysteresis_nmm"] is None else f"{d['hysteresis_nmm']:.3f} N·mm"),
