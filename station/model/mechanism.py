@@ -20,6 +20,8 @@ from station.model.springs import BASE_FACTOR, SIDE_FACTOR
 
 #: The side spring's maximum deflection (paper: 4 mm), mm.
 MAX_DEFLECTION_MM = 4.0
+#: Side spring model parameters written by ``to_dict`` only when they differ from the sandbox's.
+_GEOMETRY_FIELDS = frozenset({"side_ring_mm", "side_length_mm", "side_throw_mm", "side_arm_thickness_mm", "side_angle_deg"})
 
 
 @dataclass(frozen=True)
@@ -134,6 +136,8 @@ class Mechanism:
         out: dict[str, Any] = {"schema": "station-mechanism", "version": 1, "sides": self.sides}
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in _GEOMETRY_FIELDS and value == f.default:
+                continue  # the sandbox's side spring: omitted, so dicts of earlier runs stay equal
             out[f.name] = value.to_dict() if isinstance(value, Profile) else value
         return out
 
