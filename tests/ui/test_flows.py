@@ -264,3 +264,23 @@ async def _test_plan_a_batch_and_save_it(tmp_path):
     saved = load_plan(tmp_path / "week.toml")
     assert saved.profiles[1].left.generator == "sawtooth" and saved.profiles[1].symmetric
     assert (saved.cuts, saved.cycles) == (2, 4)
+
+
+def test_characterize_a_side_spring(tmp_path, quick_pilot):
+    asyncio.run(_test_characterize_a_side_spring(tmp_path))
+
+
+async def _test_characterize_a_side_spring(tmp_path):
+    app = _app(tmp_path / "runs", plan=_one_profile(), start="springs")
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        screen = app.screen
+        for n in (1, 2, 3):
+            await pilot.press("r")
+            await _until(pilot, lambda: len(screen.fits) == n, timeout_s=20, what=f"sample {n}")
+        summary = str(screen.query_one("#spring-summary").render())
+        assert "paper 0.57" in summary
+        assert screen.query_one("#spring-table").row_count == 3
+    factors = [f.factor for f in screen.fits]
+    assert all(0.5 < f < 0.65 for f in factors), factors  # true factors drawn around 0.57
+    assert len(list((tmp_path / "runs" / "springs-side-T1.2").glob("*.h5"))) == 3
