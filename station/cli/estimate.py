@@ -3,8 +3,8 @@
 Every PROFILE (.json or .svg) is loaded and checked first, so a bad file fails before any
 output; then each is estimated in this one process. ``--format json`` prints one JSON object
 per profile per line; ``csv`` one row per sample; ``plot`` a terminal plot of the press
-(forward) and release (reverse) curves. Without a PROFILE the built-in example (the
-reference triangle bump) is estimated.
+(forward) and release (reverse) curves. ``--example NAME`` adds a built-in parametric profile; without any
+profile the reference triangle bump is estimated.
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ FORMATS = ("json", "csv", "plot")
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("profiles", nargs="*", metavar="PROFILE", help="profile files (.json or .svg); none: a built-in example")
+    parser.add_argument("--example", action="append", default=[], metavar="NAME",
+                        help="also estimate a built-in parametric profile: " + ", ".join(_generator_names()))
     add_mechanism_arguments(parser)
     g = parser.add_argument_group("estimator")
     g.add_argument("--mode", choices=("sandbox", "exact"), default="sandbox", help="sandbox (default: as the published sandbox) or exact geometry")
@@ -37,6 +39,21 @@ def configure(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--detail", action="store_true", help="json: include per-side arrays (force, friction, deflection, angle, contact)")
     g.add_argument("--width", type=int, default=None, help="plot width in columns (default: terminal)")
     g.add_argument("--height", type=int, default=22, help="plot height in rows (default 22)")
+
+
+def _generator_names() -> list[str]:
+    from station.model.generators import GENERATORS
+
+    return sorted(GENERATORS)
+
+
+def _generated(name: str, args: argparse.Namespace):
+    from station.model.generators import GENERATORS
+    from station.model.profile import profile_length_mm
+
+    if name not in GENERATORS:
+        raise UsageError(f"unknown --example {name!r}; choose from {', '.join(_generator_names())}")
+    return GENERATORS[name](length_mm=profile_length_mm(args.travel))
 
 
 def _example_profile(args: argparse.Namespace):
@@ -55,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
     if args.friction is not None and not 0 <= args.friction < 2:
         raise UsageError(f"--friction must be in [0, 2), got {args.friction:g}")
     table = spring_table_from_args(args)
-    lefts = [load_left_profile(p, args) for p in args.profiles] or [_example_profile(args)]
+    lefts = [load_left_profile(p, args) for p in args.profiles] + [_generated(n, args) for n in args.example]
+    lefts = lefts or [_example_profile(args)]
     mechs = [mechanism_from_args(args, left) for left in lefts]
     estimates = []
     for mech in mechs:

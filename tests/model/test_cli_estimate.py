@@ -94,3 +94,19 @@ def test_springs_prints_both_tables_and_json():
     assert "Table 1" in out.stdout and "Table 2" in out.stdout and "0.2226" in out.stdout
     js = json.loads(station("springs", "--json").stdout)
     assert js["schema"] == "station-spring-table" and len(js["side"]) == 16 and len(js["base"]) == 15
+
+
+def test_examples_and_a_lab_spring_table(tmp_path):
+    from station.model import springs
+
+    table = springs.new_lab_table({1.2: springs.SpringEntry(0.3905, 1.0, n_samples=3)})
+    path = springs.save_table(table, tmp_path / "lab.json")
+    plain = station("estimate", "--example", "bump", "--format", "json")
+    lab = station("estimate", "--example", "bump", "--format", "json", "--spring-table", str(path))
+    assert plain.returncode == 0 and lab.returncode == 0, lab.stderr
+    a, b = json.loads(plain.stdout), json.loads(lab.stdout)
+    assert a["name"] == "bump" and a["k_side_n_per_mm"] == pytest.approx(0.222585)
+    assert b["k_side_n_per_mm"] == pytest.approx(0.3905)
+    assert max(b["forward_n"]) > max(a["forward_n"])
+    bad = station("estimate", "--example", "nope")
+    assert bad.returncode == 2 and "unknown --example" in bad.stderr
