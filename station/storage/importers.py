@@ -1,27 +1,31 @@
-"""Import force-displacement data from other rigs' CSV files as normal station runs.
+"""Import force-displacement data from other rigs' exports as normal station runs.
 
-Two shapes are read by one parser:
+One reader handles the shapes real exports take (``docs/import.md`` lists the formats and
+where their descriptions come from):
 
-- a generic CSV: a header row naming the columns (``--force-col``/``--disp-col``, or found
-  by name: force/load, displacement/position/extension/stroke), units given by option, by the
-  header (``Force (mN)``, ``force_n``) or by a units row right under it;
-- force-gauge exports whose summary lines (model, date, peak...) come before the column row,
-  such as an Imada Force Recorder CSV: ``No.,Force,Unit,Displacement,Unit,Judge,...``, where
-  a ``Unit`` column after a value gives that row's unit.
+- any text encoding a lab PC writes (UTF-8 with or without BOM, UTF-16, cp1252, Shift-JIS),
+  tab, semicolon or comma separated, decimal points or decimal commas;
+- a preamble of summary lines (model, date, peak, ``MAX FORCE = ...``) before the data, found
+  as the longest block of numeric rows;
+- a column row above the data (the nearest row naming a force column), with units in the
+  names (``Load [lbF]``, ``Force (N)``, ``force_gf``), in a units row under it (``(s),(mm),(N)``),
+  in a ``Unit`` column after each value (Imada), glued to the numbers (``1.25N``), or in a
+  ``UNIT = gf,mm`` summary line for files with no column row;
+- run prefixes (``Latest: Force (N)``, ``Run 1: ...``), several runs side by side (the first
+  is read and the run says so), an optional contact column (0/1, ON/OFF, true/false).
 
-Press and release are found from the displacement (:mod:`station.acquire.segment`). Forces
-and displacements that are mostly negative (compression reported negative) are flipped so
-that pressing is positive, and the run says so.
+Press and release are found from the displacement (:mod:`station.acquire.segment`). Forces or
+displacements that are mostly negative (compression reported negative) are flipped so that
+pressing is positive, and the run says so.
 """
 
 from __future__ import annotations
 
 import csv
 import hashlib
-import io
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -30,35 +34,71 @@ import numpy as np
 from station.acquire.segment import segment
 from station.errors import ImportFormatError
 from station.storage import layout
+from station.storage.import_text import (
+    DISP_UNITS_MM,
+    FORCE_UNITS_N,
+    TIME_UNITS_S,
+    decode,
+    is_number,
+    known_unit,
+    parse_number,
+    parse_time_s,
+    sniff_delimiter,
+    unit_key,
+    uses_decimal_comma,
+)
 
-FORCE_UNITS_N = {"n": 1.0, "mn": 1e-3, "kn": 1e3, "gf": 9.80665e-3, "g": 9.80665e-3,
-                 "kgf": 9.80665, "kg": 9.80665, "lbf": 4.4482216152605, "lb": 4.4482216152605,
-                 "ozf": 0.27801385095378125}
-DISP_UNITS_MM = {"mm": 1.0, "um": 1e-3, "µm": 1e-3, "μm": 1e-3, "micron": 1e-3, "cm": 10.0,
-                 "m": 1e3, "in": 25.4, "inch": 25.4}
-TIME_UNITS_S = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "min": 60.0}
+FORCE_NAMES = ("force", "load", "kraft", "fuerza", "forza", "force value", "measured force",
+               "fz", "荷重", "試験力", "力")
+DISP_NAMES = ("displacement", "disp", "position", "extension", "stroke", "travel", "distance",
+              "deflection", "deformation", "compression", "elongation", "depth", "weg",
+              "desplazamiento", "déplacement", "deplacement", "変位", "ストローク", "位置", "距離")
+TIME_NAMES = ("time", "elapsed time", "elapsed", "zeit", "tiempo", "temps", "t", "時間", "経過時間")
+CONTACT_NAMES = ("contact", "switch", "continuity", "actuation", "actuated", "electrical",
+                 "circuit", "switch state", "contact state", "接点")
+UNIT_COLUMN_NAMES = ("unit", "units", "単位")
+#: Columns that derive from a measurement without being one (comparator verdicts, peaks).
+_NOT_A_SIGNAL = ("judge", "peak", "max", "min", "unit", "判定", "ratio", "speed", "rate",
+                 "stress", "strain", "energy", "work")
 
-FORCE_NAMES = ("force", "load", "force_n", "fz", "荷重")
-DISP_NAMES = ("displacement", "disp", "disp_mm", "position", "extension", "stroke", "travel",
-              "distance", "deflection", "変位")
-TIME_NAMES = ("time", "time_s", "elapsed", "t", "elapsed time", "時間")
-#: Imada-style comparator column: present in force-gauge exports, not a contact channel.
-GAUGE_MARKERS = ("judge", "no.", "no")
+_UNIT_IN_NAME = re.compile(r"^(?P<name>.*?)\s*[\(\[](?P<unit>[^\)\]]*)[\)\]]\s*$")
+_RUN_PREFIX = re.compile(r"^(?P<run>latest|run\s*\d+|data\s*set\s*\d+|set\s*\d+|trial\s*\d+)\s*[:|]\s*",
+                         re.IGNORECASE)
+_PREAMBLE_KV = re.compile(r"^\s*(?P<key>[^=:]+?)\s*[=:]\s*(?P<value>.*)$")
 
-_UNIT_IN_NAME = re.compile(r"^(?P<name>.*?)\s*[\(\[](?P<unit>[^\)\]]+)[\)\]]\s*$")
+CONTACT_ON = ("1", "true", "on", "yes", "closed", "close", "x", "h", "high", "make", "made")
+CONTACT_OFF = ("0", "false", "off", "no", "open", "", "l", "low", "break", "-", "--")
 
 
 @dataclass(frozen=True)
 class ImportOptions:
+    """Column mapping and units given by the user; None means "find it in the file".
+
+    A column is named as in the file (with or without its unit, case-insensitive) or by its
+    number, 1 for the first column.
+    """
+
     force_col: str | None = None
     force_unit: str | None = None
     disp_col: str | None = None
     disp_unit: str | None = None
     contact_col: str | None = None
     time_col: str | None = None
+    time_unit: str | None = None
     auto_sign: bool = True
-    #: Rows per second assumed when the file has no time column.
+    #: Rows per second assumed when neither a time column nor a summary line gives the rate.
     rate_sps: float = 100.0
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of the table: position, name as written, lookup key and unit (if known)."""
+
+    index: int
+    name: str
+    key: str
+    unit: str | None = None
+    run: str | None = None
 
 
 @dataclass(frozen=True)
@@ -76,245 +116,516 @@ class ImportedData:
     header_lines: tuple[str, ...]
     notes: tuple[str, ...] = field(default_factory=tuple)
     skipped_rows: int = 0
+    encoding: str = "utf-8"
+    delimiter: str = ","
+    decimal_comma: bool = False
+    columns: dict = field(default_factory=dict)
+    """What was read: {"force": {"column": name, "unit": unit}, "displacement": ..., ...}."""
+    sign: dict = field(default_factory=dict)
+    """{"force": "as in file" | "flipped", "displacement": ...}."""
 
 
-def read_text(path: Path) -> str:
+# --------------------------------------------------------------------------------------------
+# reading the table
+
+
+def read_text(path: Path) -> tuple[str, str]:
+    """The file's text and its encoding (see :func:`station.storage.import_text.decode`)."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise ImportFormatError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    if b"\0" in raw[:4096]:
-        raise ImportFormatError(f"{path.name} is a binary file, not CSV")
-    for encoding in ("utf-8-sig", "cp932", "latin-1"):
-        try:
-            return raw.decode(encoding)
-        except UnicodeDecodeError:
-            continue
-    raise ImportFormatError(f"{path.name}: unknown text encoding")  # pragma: no cover
+    if not raw.strip():
+        raise ImportFormatError(f"{path.name} is empty")
+    return decode(raw, path.name)
 
 
-def _delimiter(lines: Sequence[str]) -> str:
-    counts = {d: sum(line.count(d) for line in lines[:200]) for d in (",", ";", "\t")}
-    return max(counts, key=counts.get) if any(counts.values()) else ","
+def _rows(text: str, delimiter: str) -> tuple[list[list[str]], list[int]]:
+    """Cells of every row and the (1-based) line number each row starts on."""
+    lines = text.splitlines()
+    if delimiter == " ":
+        return [line.split() for line in lines], list(range(1, len(lines) + 1))
+    reader = csv.reader(lines, delimiter=delimiter)
+    rows, line_nos = [], []
+    start = 1
+    for row in reader:
+        rows.append(row)
+        line_nos.append(start)
+        start = reader.line_num + 1
+    return rows, line_nos
 
 
-def _norm(cell: str) -> tuple[str, str | None]:
-    """A header cell as (lower-case name, unit from parentheses or None)."""
-    cell = cell.strip().strip('"').strip()
-    match = _UNIT_IN_NAME.match(cell)
+def _numeric_count(row: Sequence[str], decimal_comma: bool) -> int:
+    return sum(1 for cell in row if cell.strip() and is_number(cell, decimal_comma))
+
+
+def _data_start(rows: list[list[str]], decimal_comma: bool) -> int:
+    """First row of the longest block of rows with at least two numbers (the data); within it
+    the first row with the block's usual cell count, so a date row of six numbers that
+    precedes the samples is not taken for one."""
+    best = (0, -1)
+    start = None
+    for i, row in enumerate(rows + [[]]):
+        if _numeric_count(row, decimal_comma) >= 2:
+            if start is None:
+                start = i
+        elif start is not None:
+            if i - start > best[0]:
+                best = (i - start, start)
+            start = None
+    length, first = best
+    if length < 1:
+        raise ImportFormatError("no rows of numbers (force and displacement samples) found")
+    widths = [len([c for c in row if c.strip()]) for row in rows[first:first + length]]
+    usual = max(set(widths), key=widths.count)
+    return first + widths.index(usual)
+
+
+def split_name(cell: str) -> Column:
+    """A header cell as a Column (index 0; the caller sets it)."""
+    text = cell.strip().strip('"').strip().lstrip("\ufeff")
+    run = None
+    match = _RUN_PREFIX.match(text)
     if match:
-        return match["name"].strip().lower(), match["unit"].strip()
-    return cell.lower(), None
+        run = match["run"].strip()
+        text = text[match.end():]
+    unit = None
+    match = _UNIT_IN_NAME.match(text)
+    if match and match["name"].strip():
+        text, unit = match["name"], match["unit"].strip() or None
+    key = re.sub(r"\s+", " ", text.strip().lower())
+    if unit is None and "_" in key:
+        tail = key.rsplit("_", 1)[1]
+        if known_unit(tail) is not None:  # force_gf, disp_mm, time_s
+            unit, key = tail, key.rsplit("_", 1)[0]
+    return Column(0, cell.strip().strip('"').strip(), key, unit, run)
 
 
-def _unit_key(unit: str) -> str:
-    return unit.strip().lower().replace(" ", "")
+def _matches(key: str, candidates: Sequence[str]) -> int:
+    """How well a column key matches a list of names: 3 exact, 2 prefix, 1 a word of it, 0."""
+    if any(bad in key for bad in _NOT_A_SIGNAL):
+        return 0
+    words = re.split(r"[\s_\-./]+", key)
+    score = 0
+    for cand in candidates:
+        if key == cand or key.replace("_", " ") == cand:
+            return 3
+        if len(cand) > 2 and key.startswith(cand) and not key[len(cand):len(cand) + 1].isalpha():
+            score = max(score, 2)
+        elif len(cand) > 2 and cand in words:
+            score = max(score, 1)
+        elif len(cand) <= 2 and not cand.isascii() and cand in key:
+            score = max(score, 1)
+    return score
 
 
-def _find(header: list[tuple[str, str | None]], wanted: str | None, candidates: Sequence[str],
-          what: str, option: str, required: bool = True) -> int | None:
-    names = [name for name, _ in header]
-    if wanted is not None:
-        key = wanted.strip().lower()
-        for i, (name, _) in enumerate(header):
-            if name == key or f"{name}" == _norm(wanted)[0]:
+def _header_row(rows: list[list[str]], data_start: int, opts: ImportOptions) -> int | None:
+    """The nearest row above the data that names a force column (or the user's column)."""
+    wanted = opts.force_col if opts.force_col and not opts.force_col.isdigit() else None
+    for i in range(data_start - 1, max(-1, data_start - 12), -1):
+        row = rows[i]
+        cells = [c for c in row if c.strip()]
+        if len(cells) < 2 or _numeric_count(row, False) * 2 > len(cells) or any(" = " in c for c in cells):
+            continue  # a summary line (``MAX FORCE = 195.5,3.965``), not a column row
+        cols = [split_name(c) for c in row]
+        if wanted is not None:
+            if any(_is_named(c, wanted) for c in cols):
                 return i
-        if wanted.isdigit() and int(wanted) < len(header):
-            return int(wanted)
-        raise ImportFormatError(f"no column {wanted!r} for {what}; columns: {', '.join(names)}")
-    for candidate in candidates:
-        for i, name in enumerate(names):
-            if name == candidate or name.replace(" ", "_") == candidate:
-                return i
-    for candidate in candidates:  # looser: a name that starts with a candidate
-        for i, name in enumerate(names):
-            if len(candidate) > 2 and name.startswith(candidate):
-                return i
-    if required:
-        raise ImportFormatError(f"cannot find the {what} column; give {option} (columns: {', '.join(names)})")
+        elif any(_matches(c.key, FORCE_NAMES) for c in cols):
+            return i
     return None
 
 
-_NUMBER = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)([A-Za-zµμ]*)$")
+def _is_named(col: Column, wanted: str) -> bool:
+    w = wanted.strip().lower()
+    return bool(w) and (w == col.name.lower() or w == col.key or split_name(wanted).key == col.key)
 
 
-def _number(cell: str, decimal_comma: bool) -> float:
-    """A numeric cell; a unit glued to the number (``1.25N``) is tolerated."""
-    text = cell.strip().strip('"').replace(" ", "")
-    if decimal_comma:
-        text = text.replace(",", ".")
-    match = _NUMBER.match(text)
-    if not match:
-        return float(text)  # raises ValueError, or parses nan/inf
-    return float(match.group(1))
+def _units_row(rows: list[list[str]], header: int, data_start: int) -> list[str] | None:
+    """The row of units between the column row and the data (Bluehill, Vernier), if any."""
+    for i in range(data_start - 1, header, -1):
+        cells = [c.strip().strip('"') for c in rows[i] if c.strip()]
+        if cells and any(known_unit(c) for c in cells) and not any(is_number(c) for c in cells):
+            return rows[i]
+    return None
 
 
-def _time_s(cell: str, decimal_comma: bool) -> float:
-    """Seconds from a number or a clock time (``hh:mm:ss.ss``); NaN when unreadable."""
-    text = cell.strip().strip('"')
-    if ":" in text:
-        try:
-            parts = [float(p.replace(",", ".")) for p in text.split(":")]
-        except ValueError:
-            return math.nan
-        seconds = 0.0
-        for part in parts:
-            seconds = seconds * 60 + part
-        return seconds
-    try:
-        return _number(text, decimal_comma)
-    except ValueError:
-        return math.nan
+def _pick(cols: Sequence[Column], wanted: str | None, candidates: Sequence[str],
+          taken: set[int]) -> tuple[Column | None, list[Column]]:
+    """The column the user named, or the best match by name; also the other columns that
+    match as well (other runs of the same quantity)."""
+    if wanted is not None:
+        for col in cols:
+            if _is_named(col, wanted):
+                return col, []
+        if wanted.strip().isdigit():
+            n = int(wanted)
+            if 1 <= n <= len(cols):
+                return cols[n - 1], []
+        names = ", ".join(c.name for c in cols if c.name) or "none"
+        raise ImportFormatError(f"no column {wanted!r} in the file (columns: {names})")
+    scored = [(_matches(c.key, candidates), c) for c in cols if c.index not in taken]
+    top = max((s for s, _ in scored), default=0)
+    if top == 0:
+        return None, []
+    best = [c for s, c in scored if s == top]
+    return best[0], best[1:]
 
 
-def _header_row(rows: list[list[str]], opts: ImportOptions) -> int:
-    for i, row in enumerate(rows[:500]):
-        names = [_norm(c)[0] for c in row]
-        def has(wanted: str | None, candidates: Sequence[str]) -> bool:
-            if wanted is not None:
-                return wanted.strip().lower() in names or _norm(wanted)[0] in names
-            return any(n == c or (len(c) > 2 and n.startswith(c)) for n in names for c in candidates)
-        if has(opts.force_col, FORCE_NAMES) and has(opts.disp_col, DISP_NAMES):
-            return i
+@dataclass(frozen=True)
+class _Layout:
+    header: int | None
+    data_start: int
+    force: Column
+    disp: Column
+    time: Column | None
+    contact: Column | None
+    unit_cols: dict  # value column index -> unit column index
+    fmt: str
+    notes: tuple[str, ...]
+    preamble: dict  # summary lines above the column row (or the data): {key: [values]}
+
+
+def _preamble(rows: list[list[str]], end: int) -> dict[str, list[str]]:
+    """Summary lines as {lower-case key: [values]}: ``Key,v1,v2`` or ``KEY = v1,v2``."""
+    out: dict[str, list[str]] = {}
+    for row in rows[:end]:
+        cells = [c.strip().strip('"') for c in row]
+        if not cells or not cells[0]:
+            continue
+        match = _PREAMBLE_KV.match(cells[0])
+        if match and match["value"].strip():
+            key, values = match["key"], [match["value"].strip()] + cells[1:]
+        else:
+            key, values = cells[0].rstrip(":="), cells[1:]
+        out.setdefault(key.strip().lower(), [v for v in values if v != ""])
+    return out
+
+
+def _headerless(rows: list[list[str]], data_start: int, pre: dict[str, list[str]],
+                opts: ImportOptions, decimal_comma: bool) -> tuple[list[Column], dict, str]:
+    """Columns for data with no column row: from per-row unit cells (``12.3,gf,0.50,mm``),
+    from a ``UNIT = gf,mm`` summary line (Imada high-resolution export), or from the user's
+    column numbers."""
+    first = rows[data_start]
+    cols: list[Column] = []
+    unit_cols: dict[int, int] = {}
+    kinds = {"force": "force", "disp": "displacement", "time": "time"}
+    for i, cell in enumerate(first):
+        if not is_number(cell, decimal_comma):
+            continue
+        nxt = first[i + 1] if i + 1 < len(first) else ""
+        kind = known_unit(nxt) if not is_number(nxt, decimal_comma) else None
+        if kind:
+            cols.append(Column(i, f"column {i + 1}", kinds[kind], None))
+            unit_cols[i] = i + 1
+    if any(c.key == "force" for c in cols) and any(c.key == "displacement" for c in cols):
+        return cols, unit_cols, "gauge-per-row-units"
+    units = pre.get("unit") or pre.get("units") or pre.get("単位")
+    numeric = [i for i, cell in enumerate(first) if is_number(cell, decimal_comma)]
+    if units:
+        cols = []
+        for i, unit in zip(numeric, units):
+            kind = known_unit(unit)
+            if kind:
+                cols.append(Column(i, f"column {i + 1}", kinds[kind], unit))
+        if any(c.key == "force" for c in cols) and any(c.key == "displacement" for c in cols):
+            fmt = "imada-highres" if "max force" in pre else "headerless"
+            return cols, {}, fmt
+    if opts.force_col and opts.disp_col:
+        return [Column(i, f"column {i + 1}", f"column {i + 1}", None)
+                for i in range(len(first))], {}, "headerless"
     raise ImportFormatError(
-        "no column row with a force and a displacement column found in the first 500 lines; "
-        "give --force-col and --disp-col"
-    )
+        f"no column names above the data; give --force-col and --disp-col as column numbers "
+        f"(1 = first; the data has {len(numeric)} numeric columns)")
+
+
+def _layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
+            decimal_comma: bool) -> _Layout:
+    notes: list[str] = []
+    header = _header_row(rows, data_start, opts)
+    pre = _preamble(rows, data_start if header is None else header)
+    unit_cols: dict[int, int] = {}
+    if header is None:
+        cols, unit_cols, fmt = _headerless(rows, data_start, pre, opts, decimal_comma)
+    else:
+        units = _units_row(rows, header, data_start)
+        cols = []
+        for i, cell in enumerate(rows[header]):
+            col = split_name(cell)
+            unit = col.unit
+            if unit is None and units is not None and i < len(units) and units[i].strip():
+                unit = units[i].strip().strip('"').strip("()[]").strip() or None
+            cols.append(Column(i, col.name, col.key, unit, col.run))
+        for i, col in enumerate(cols[:-1]):
+            if cols[i + 1].key in UNIT_COLUMN_NAMES:
+                unit_cols[i] = i + 1
+        fmt = _guess_format(cols, pre, units is not None)
+
+    taken: set[int] = set()
+    force, others = _pick(cols, opts.force_col, FORCE_NAMES if header is not None else ("force",), taken)
+    if force is None:
+        names = ", ".join(c.name for c in cols if c.name)
+        raise ImportFormatError(f"cannot find the force column; give --force-col (columns: {names})")
+    taken.add(force.index)
+    if others:
+        runs = [c.run or c.name for c in [force, *others]]
+        notes.append(f"several force columns ({', '.join(runs)}): read {force.name!r}; "
+                     f"give --force-col for another")
+    disp, _ = _pick(cols, opts.disp_col, DISP_NAMES if header is not None else ("displacement",), taken)
+    time_col, _ = _pick(cols, opts.time_col, TIME_NAMES if header is not None else ("time",),
+                        taken | ({disp.index} if disp else set()))
+    if force.run and disp is not None and disp.run != force.run:
+        same = [c for c in cols if c.run == force.run and _matches(c.key, DISP_NAMES)]
+        disp = same[0] if same and opts.disp_col is None else disp
+    if force.run and time_col is not None and time_col.run != force.run and opts.time_col is None:
+        same = [c for c in cols if c.run == force.run and _matches(c.key, TIME_NAMES)]
+        time_col = same[0] if same else time_col
+    if disp is None:
+        names = ", ".join(c.name for c in cols if c.name)
+        what = ("it has force and time but no displacement: a force-time recording"
+                if time_col is not None else "it has no displacement column")
+        raise ImportFormatError(f"{what} (columns: {names}); map one with --disp-col (and --disp-unit)")
+    if disp.index == force.index:
+        raise ImportFormatError("--force-col and --disp-col name the same column")
+    taken.add(disp.index)
+    contact = None
+    if opts.contact_col is not None:
+        contact, _ = _pick(cols, opts.contact_col, (), taken)
+    elif header is not None:
+        contact, _ = _pick(cols, None, CONTACT_NAMES, taken | ({time_col.index} if time_col else set()))
+        if contact is not None:
+            notes.append(f"contact channel from column {contact.name!r}")
+    return _Layout(header, data_start, force, disp, time_col, contact, unit_cols, fmt, tuple(notes), pre)
+
+
+def _guess_format(cols: Sequence[Column], pre: dict[str, list[str]], has_units_row: bool) -> str:
+    """A label for the run's provenance; the reading does not depend on it."""
+    keys = [c.key for c in cols]
+    if "no." in keys and any(k in UNIT_COLUMN_NAMES for k in keys):
+        return "imada-force-recorder"
+    if any(c.run for c in cols):
+        return "vernier"
+    if "reading" in keys and any(c.unit for c in cols):
+        return "mark-10"
+    if any("results table" in k for k in pre) or (has_units_row and "extension" in " ".join(keys)):
+        return "bluehill"
+    if any(k in ("distance", "distance_mm") for k in keys) and any(
+            c.unit and unit_key(c.unit) in ("g", "kg") for c in cols):
+        return "texture-analyser"
+    if has_units_row:
+        return "csv-units-row"
+    return "csv" if not pre else "csv-with-preamble"
+
+
+# --------------------------------------------------------------------------------------------
+# values
 
 
 def _scale(unit: str | None, table: dict[str, float], what: str, option: str) -> float:
     if unit is None:
-        raise ImportFormatError(f"cannot tell the {what} unit; give {option} ({'|'.join(sorted(table))})")
-    key = _unit_key(unit)
+        raise ImportFormatError(f"cannot tell the {what} unit; give {option} ({', '.join(sorted(table))})")
+    key = unit_key(unit)
     if key not in table:
         raise ImportFormatError(f"unknown {what} unit {unit!r}; known: {', '.join(sorted(table))}")
     return table[key]
 
 
-def _unit_from_name(name: str, table: dict[str, float]) -> str | None:
-    """``force_n`` -> ``n``, ``disp_mm`` -> ``mm``."""
-    if "_" in name:
-        tail = name.rsplit("_", 1)[1]
-        if tail in table:
-            return tail
-    return None
-
-
-def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> ImportedData:
-    """Parse a generic or force-gauge CSV into station units (see the module docstring)."""
-    path = Path(path)
-    text = read_text(path)
-    lines = text.splitlines()
-    if not lines:
-        raise ImportFormatError(f"{path.name} is empty")
-    delim = _delimiter(lines)
-    rows = list(csv.reader(io.StringIO(text), delimiter=delim))
-    h = _header_row(rows, opts)
-    header = [_norm(c) for c in rows[h]]
-    fi = _find(header, opts.force_col, FORCE_NAMES, "force", "--force-col")
-    di = _find(header, opts.disp_col, DISP_NAMES, "displacement", "--disp-col")
-    ti = _find(header, opts.time_col, TIME_NAMES, "time", "--time-col", required=False)
-    ci = _find(header, opts.contact_col, (), "contact", "--contact-col") if opts.contact_col else None
-    names = [n for n, _ in header]
-    gauge = any(m in names for m in GAUGE_MARKERS) and ("unit" in names)
-    # Per-row unit columns, as in Imada exports: the "Unit" cell right after a value.
-    f_unit_col = fi + 1 if fi + 1 < len(names) and names[fi + 1] == "unit" else None
-    d_unit_col = di + 1 if di + 1 < len(names) and names[di + 1] == "unit" else None
-    decimal_comma = delim == ";"
-
-    body = rows[h + 1:]
-    units_row: list[str] | None = None
-    if body:
-        try:
-            _number(body[0][fi], decimal_comma)
-        except (ValueError, IndexError):
-            units_row = body[0]
-            body = body[1:]
-
-    def column_unit(index: int, table: dict[str, float], option_unit: str | None) -> str | None:
-        if option_unit:
-            return option_unit
-        if header[index][1]:
-            return header[index][1]
-        if units_row is not None and index < len(units_row) and units_row[index].strip():
-            return units_row[index].strip().strip("()[]")
-        return _unit_from_name(header[index][0], table)
-
-    f_unit = column_unit(fi, FORCE_UNITS_N, opts.force_unit)
-    d_unit = column_unit(di, DISP_UNITS_MM, opts.disp_unit)
-    t_unit = column_unit(ti, TIME_UNITS_S, None) if ti is not None else None
-    if f_unit is None and f_unit_col is None:
-        _scale(None, FORCE_UNITS_N, "force", "--force-unit")
-    if d_unit is None and d_unit_col is None:
-        _scale(None, DISP_UNITS_MM, "displacement", "--disp-unit")
-    f_scale = _scale(f_unit, FORCE_UNITS_N, "force", "--force-unit") if f_unit else None
-    d_scale = _scale(d_unit, DISP_UNITS_MM, "displacement", "--disp-unit") if d_unit else None
-    t_scale = TIME_UNITS_S.get(_unit_key(t_unit), 1.0) if t_unit else (
-        1e-3 if ti is not None and header[ti][0].endswith("_ms") else 1.0)
-
-    force, disp, times, contact = [], [], [], []
-    skipped = 0
-    for row in body:
-        if not any(cell.strip() for cell in row):
-            continue
-        try:
-            f = _number(row[fi], decimal_comma)
-            d = _number(row[di], decimal_comma)
-            fs = f_scale if f_scale is not None else _scale(row[f_unit_col], FORCE_UNITS_N, "force", "--force-unit")
-            ds = d_scale if d_scale is not None else _scale(row[d_unit_col], DISP_UNITS_MM, "displacement", "--disp-unit")
-            t = _time_s(row[ti], decimal_comma) * t_scale if ti is not None and ti < len(row) else math.nan
-            c = _contact(row[ci]) if ci is not None else 0
-        except (ValueError, IndexError):
-            skipped += 1
-            continue
-        except ImportFormatError as exc:
-            raise ImportFormatError(f"{path.name}, line {h + 2 + len(force) + skipped}: {exc}") from exc
-        if not (math.isfinite(f) and math.isfinite(d)):
-            skipped += 1
-            continue
-        force.append(f * fs)
-        disp.append(d * ds)
-        times.append(t)
-        contact.append(c)
-    if len(force) < 2:
-        raise ImportFormatError(f"{path.name}: fewer than 2 rows of numbers under the column row")
-
-    force_n = np.asarray(force)
-    disp_mm = np.asarray(disp)
-    notes: list[str] = []
-    if opts.auto_sign:
-        if _mostly_negative(force_n):
-            force_n, notes = -force_n, notes + ["force sign flipped (compression negative in the file)"]
-        if _mostly_negative(disp_mm - disp_mm[0]):
-            disp_mm, notes = -disp_mm, notes + ["displacement sign flipped (pressing negative in the file)"]
-    time_s = np.asarray(times)
-    if ti is None or not np.all(np.isfinite(time_s)):
-        time_s = np.arange(len(force_n)) / opts.rate_sps
-        notes.append(f"no time column: time is the row number at {opts.rate_sps:g} rows/s")
-    else:
-        time_s = time_s - time_s[0]
-    direction, stroke, cycles = segment(time_s, disp_mm)
-    return ImportedData(
-        time_s=time_s, force_n=force_n, disp_mm=disp_mm,
-        contact=np.asarray(contact, dtype="u1") if ci is not None else None,
-        direction=direction, stroke=stroke, cycles=cycles,
-        source_format="force-gauge" if gauge or h > 0 else "csv",
-        header_lines=tuple(lines[:h + 1][-40:]), notes=tuple(notes), skipped_rows=skipped,
-    )
-
-
 def _contact(cell: str) -> int:
-    text = cell.strip().lower()
-    if text in ("1", "true", "on", "yes", "closed", "x"):
+    text = cell.strip().strip('"').strip().lower()
+    if text in CONTACT_ON:
         return 1
-    if text in ("0", "false", "off", "no", "open", ""):
+    if text in CONTACT_OFF:
         return 0
-    return int(float(text) != 0)
+    try:
+        return int(float(text.replace(",", ".")) != 0)
+    except ValueError:
+        raise ImportFormatError(f"contact value {cell.strip()!r} is not 0/1, ON/OFF or true/false") from None
 
 
 def _mostly_negative(values: np.ndarray) -> bool:
     lo, hi = float(np.min(values)), float(np.max(values))
     return lo < 0 and hi < 0.2 * abs(lo)
+
+
+def _rate_from_preamble(pre: dict[str, list[str]]) -> float | None:
+    """Samples per second from a summary line: ``Sampling rate,100,Hz`` or
+    ``RECORDING RATE = 0.0005`` (an interval in s, as Imada writes it)."""
+    for key, values in pre.items():
+        if not values or not any(w in key for w in ("rate", "interval", "sampling", "period")):
+            continue
+        try:
+            value, glued = parse_number(values[0])
+        except ValueError:
+            continue
+        unit = (glued or (values[1] if len(values) > 1 else "")).strip().lower()
+        if value <= 0:
+            continue
+        if unit in ("hz", "sps", "/s") or "hz" in key:
+            return value
+        if unit in TIME_UNITS_S:
+            return 1.0 / (value * TIME_UNITS_S[unit])
+        if "interval" in key or "period" in key or value < 1:
+            return 1.0 / value
+        return value
+    return None
+
+
+def _even_times(time_s: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """Times spread evenly when the column's resolution is coarser than the sampling (a clock
+    column that repeats each second); None when the times are fine as they are."""
+    steps = np.diff(time_s)
+    if steps.size == 0 or np.mean(steps == 0) < 0.3:
+        return None
+    positive = steps[steps > 0]
+    resolution = float(np.min(positive)) if positive.size else 1.0
+    dt = (time_s[-1] - time_s[0] + resolution) / time_s.size
+    return time_s[0] + dt * np.arange(time_s.size), resolution
+
+
+def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> ImportedData:
+    """Parse an FD export into station units (see the module docstring)."""
+    path = Path(path)
+    text, encoding = read_text(path)
+    lines = text.splitlines()
+    delim = sniff_delimiter(lines)
+    rows, line_nos = _rows(text, delim)
+    decimal_comma = uses_decimal_comma(rows, delim)
+    try:
+        data_start = _data_start(rows, decimal_comma)
+        lay = _layout(rows, data_start, opts, decimal_comma)
+    except ImportFormatError as exc:
+        raise ImportFormatError(f"{path.name}: {exc}") from None
+    notes = list(lay.notes)
+    pre = lay.preamble
+
+    def static_unit(col: Column | None, option: str | None) -> str | None:
+        if col is None:
+            return None
+        return option or col.unit
+
+    f_unit = static_unit(lay.force, opts.force_unit)
+    d_unit = static_unit(lay.disp, opts.disp_unit)
+    t_unit = static_unit(lay.time, opts.time_unit)
+    try:
+        f_scale = _scale(f_unit, FORCE_UNITS_N, "force", "--force-unit") if f_unit else None
+        d_scale = _scale(d_unit, DISP_UNITS_MM, "displacement", "--disp-unit") if d_unit else None
+        t_scale = _scale(t_unit, TIME_UNITS_S, "time", "--time-unit") if t_unit else 1.0
+    except ImportFormatError as exc:
+        raise ImportFormatError(f"{path.name}: {exc}") from None
+    if lay.time is not None and t_unit is None and lay.time.key.endswith("ms"):
+        t_scale = 1e-3
+    fi, di = lay.force.index, lay.disp.index
+    ti = lay.time.index if lay.time is not None else None
+    ci = lay.contact.index if lay.contact is not None else None
+    fu, du = lay.unit_cols.get(fi), lay.unit_cols.get(di)
+
+    force, disp, times, contact = [], [], [], []
+    units_seen: dict[str, set[str]] = {"force": set(), "displacement": set()}
+    skipped: list[int] = []
+    body = range(lay.data_start, len(rows))
+    for r in body:
+        row = rows[r]
+        if not any(cell.strip() for cell in row):
+            continue
+        line = line_nos[r]
+        try:
+            f, f_glued = parse_number(row[fi], decimal_comma)
+            d, d_glued = parse_number(row[di], decimal_comma)
+        except (ValueError, IndexError):
+            skipped.append(line)
+            continue
+        try:
+            fs = f_scale
+            if fs is None:
+                unit = row[fu] if fu is not None and fu < len(row) and row[fu].strip() else f_glued
+                fs = _scale(unit, FORCE_UNITS_N, "force", "--force-unit")
+                units_seen["force"].add(str(unit))
+            ds = d_scale
+            if ds is None:
+                unit = row[du] if du is not None and du < len(row) and row[du].strip() else d_glued
+                ds = _scale(unit, DISP_UNITS_MM, "displacement", "--disp-unit")
+                units_seen["displacement"].add(str(unit))
+            c = _contact(row[ci]) if ci is not None and ci < len(row) else 0
+        except ImportFormatError as exc:
+            raise ImportFormatError(f"{path.name}, line {line}: {exc}") from None
+        if not (math.isfinite(f) and math.isfinite(d)):
+            skipped.append(line)
+            continue
+        t = parse_time_s(row[ti], decimal_comma) * t_scale if ti is not None and ti < len(row) else math.nan
+        force.append(f * fs)
+        disp.append(d * ds)
+        times.append(t)
+        contact.append(c)
+    if len(force) < 2:
+        where = f" (first unreadable: line {skipped[0]})" if skipped else ""
+        raise ImportFormatError(f"{path.name}: fewer than 2 rows of force and displacement numbers{where}")
+    if len(skipped) > max(5, 0.2 * (len(force) + len(skipped))):
+        raise ImportFormatError(
+            f"{path.name}, line {skipped[0]}: {len(skipped)} of {len(force) + len(skipped)} data rows "
+            f"have no number in the force ({lay.force.name!r}) or displacement ({lay.disp.name!r}) column")
+
+    force_n = np.asarray(force)
+    disp_mm = np.asarray(disp)
+    sign = {"force": "as in file", "displacement": "as in file"}
+    if opts.auto_sign:
+        if _mostly_negative(force_n):
+            force_n = -force_n
+            sign["force"] = "flipped"
+            notes.append("force sign flipped (compression negative in the file)")
+        if _mostly_negative(disp_mm - disp_mm[0]):
+            disp_mm = -disp_mm
+            sign["displacement"] = "flipped"
+            notes.append("displacement sign flipped (pressing negative in the file)")
+    time_s = _times(np.asarray(times), lay.time, pre, opts, notes)
+    direction, stroke, cycles = segment(time_s, disp_mm)
+
+    def described(col: Column | None, unit: str | None, seen: set[str] | None = None) -> dict | None:
+        if col is None:
+            return None
+        shown = unit if unit else (", ".join(sorted(seen)) if seen else None)
+        return {"column": col.name, "number": col.index + 1, "unit": shown}
+
+    columns = {
+        "force": described(lay.force, f_unit, units_seen["force"]),
+        "displacement": described(lay.disp, d_unit, units_seen["displacement"]),
+        "time": described(lay.time, t_unit or ("s" if lay.time else None)),
+        "contact": described(lay.contact, None),
+    }
+    return ImportedData(
+        time_s=time_s, force_n=force_n, disp_mm=disp_mm,
+        contact=np.asarray(contact, dtype="u1") if ci is not None else None,
+        direction=direction, stroke=stroke, cycles=cycles,
+        source_format=lay.fmt,
+        header_lines=tuple(lines[:line_nos[lay.header] if lay.header is not None
+                                 else line_nos[data_start] - 1][-40:]),
+        notes=tuple(notes), skipped_rows=len(skipped), encoding=encoding, delimiter=delim,
+        decimal_comma=decimal_comma, columns=columns, sign=sign,
+    )
+
+
+def _times(times: np.ndarray, col: Column | None, pre: dict[str, list[str]],
+           opts: ImportOptions, notes: list[str]) -> np.ndarray:
+    """Time from the file's column when it is readable and never runs backwards; otherwise the
+    row number at the file's stated rate (or ``opts.rate_sps``)."""
+    if col is not None and times.size and np.all(np.isfinite(times)) and np.all(np.diff(times) >= 0):
+        even = _even_times(times)
+        if even is not None:
+            spread, resolution = even
+            notes.append(f"time column resolution {resolution:g} s is coarser than the sampling: "
+                         f"times spread evenly ({1e3 * (spread[1] - spread[0]):.3g} ms per row)")
+            times = spread
+        return times - times[0]
+    rate = _rate_from_preamble(pre)
+    basis = "the file's stated rate" if rate else "--rate"
+    rate = rate or opts.rate_sps
+    why = "no time column" if col is None else f"time column {col.name!r} unreadable or not increasing"
+    notes.append(f"{why}: time is the row number at {rate:g} rows/s ({basis})")
+    return np.arange(times.size) / rate
+
+
+# --------------------------------------------------------------------------------------------
+# storing
 
 
 def to_rows(data: ImportedData) -> np.ndarray:
@@ -334,7 +645,11 @@ def to_rows(data: ImportedData) -> np.ndarray:
 def import_file(path: str | Path, runs_dir: str | Path, *, sample: str | None = None,
                 batch: str = "imported", cut: int = 1, operator: str = "",
                 opts: ImportOptions = ImportOptions(), **writer_kwargs) -> Path:
-    """Parse ``path`` and store it as a new run; returns the run file's path."""
+    """Parse ``path`` and store it as a new run (never overwriting one); returns its path.
+
+    The run's ``source`` is ``import:<format>:<file name>``; ``extra["import"]`` keeps the
+    file's SHA-256, encoding, the columns and units read, sign flips and other notes.
+    """
     from station.storage.writer import RunWriter
 
     path = Path(path)
@@ -343,8 +658,10 @@ def import_file(path: str | Path, runs_dir: str | Path, *, sample: str | None = 
     extra = {
         "import": {
             "file": path.name, "sha256": digest, "format": data.source_format,
+            "encoding": data.encoding, "delimiter": data.delimiter,
+            "decimal_comma": data.decimal_comma, "columns": data.columns, "sign": data.sign,
             "header_lines": list(data.header_lines), "notes": list(data.notes),
-            "skipped_rows": data.skipped_rows, "options": {k: v for k, v in opts.__dict__.items()},
+            "skipped_rows": data.skipped_rows, "options": asdict(opts),
         }
     }
     writer = RunWriter.create(

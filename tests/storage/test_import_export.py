@@ -41,7 +41,7 @@ def test_exported_csv_imports_back(tmp_path):
 
 def test_imada_force_recorder_export():
     data = parse_fd_csv(IMPORTS / "imada_force_recorder.csv")
-    assert data.source_format == "force-gauge" and len(data.force_n) == 800
+    assert data.source_format == "imada-force-recorder" and len(data.force_n) == 800
     assert data.force_n.max() == pytest.approx(2.41, abs=0.02)  # compression made positive
     assert data.cycles == 2
     assert "Model,ZTA-50N" in data.header_lines
@@ -72,9 +72,13 @@ def test_force_units(tmp_path, unit, factor):
 
 
 @pytest.mark.parametrize("text,message", [
-    ("a,b\n1,2\n", "no column row"),
-    ("force,displacement\n1,2\n", "unit"),
-    ("force (N),displacement (mm)\nx,y\n", "fewer than 2"),
+    ("a,b\n1,2\n", "no column names above the data"),
+    ("force,displacement\n1,2\n2,3\n", "line 2: cannot tell the force unit; give --force-unit"),
+    ("force (N),displacement (mm)\nx,y\n", "no rows of numbers"),
+    ("force (N),displacement (mm)\n1,2\n", "fewer than 2 rows"),
+    ("time (s),force (N)\n0,1\n1,2\n", "no displacement"),
+    ("force (N),displacement (mm),contact\n1,2,0\n2,3,maybe\n", "line 3: contact value 'maybe'"),
+    ("No.,Force,Unit,Displacement,Unit\n1,1,N,0,mm\n2,2,furlong,1,mm\n", "line 3: unknown force unit"),
     ("force (N),displacement (furlong)\n1,2\n2,3\n", "unknown displacement unit"),
 ])
 def test_bad_import_files_are_one_line_errors(tmp_path, text, message):
@@ -94,4 +98,4 @@ def test_gauge_export_with_clock_times_and_glued_units(tmp_path):
     data = parse_fd_csv(src)
     assert len(data.force_n) == 7 and data.force_n.max() == pytest.approx(3.0)
     assert data.disp_mm.max() == pytest.approx(0.3)
-    assert data.time_s[-1] == pytest.approx(3.0) and data.source_format == "force-gauge"
+    assert data.time_s[-1] == pytest.approx(3.0) and data.source_format == "imada-force-recorder"

@@ -25,7 +25,7 @@ def test_import_prints_the_path_last_and_runs_lists_it(tmp_path, capsys):
     path = Path(last_line(capsys.readouterr().out))
     assert path.exists() and path.parent == runs / "lab-B"
     run = load_run(path)
-    assert len(run.data) == 800 and run.meta["source"] == "import:force-gauge:imada_force_recorder.csv"
+    assert len(run.data) == 800 and run.meta["source"] == "import:imada-force-recorder:imada_force_recorder.csv"
     assert main(["runs", str(runs)]) == 0
     table = capsys.readouterr().out
     assert "gauge 1" in table and "800" in table and "lab-B" in table
