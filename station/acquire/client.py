@@ -25,6 +25,7 @@ from station.acquire.protocol import (
     ErrorNotice,
     FrameDecoder,
     Reply,
+    _shift,
     encode_command,
 )
 from station.acquire.transport import Transport, reopen_transport
@@ -129,6 +130,11 @@ class DeviceStatus:
             raise ProtocolError(f"the rig's status reply is incomplete: {dict(fields)}") from exc
 
 
+def _at_start(messages, n_samples_dropped: int):
+    """Messages of a block whose samples were dropped: all now come before sample 0."""
+    return tuple(_shift(m, -min(m.at_sample, n_samples_dropped)) for m in messages)
+
+
 def _printable(data: bytes, limit: int = 60) -> str:
     text = "".join(chr(b) if 32 <= b < 127 else " " for b in data)
     return " ".join(text.split())[:limit]
@@ -158,6 +164,8 @@ class RigClient:
         self.identity: DeviceIdentity | None = None
         #: replies to ``start`` seen by read() after an automatic restart
         self.restarts = 0
+        #: samples of an earlier stream that arrived before a ``start`` reply (discarded)
+        self.stale_samples = 0
 
     @property
     def stats(self) -> DecoderStats:
@@ -172,8 +180,14 @@ class RigClient:
             self._seen += data[: 256 - len(self._seen)]
         return self.decoder.feed(data)
 
-    def command(self, name: str, fields: Mapping[str, Any] | None = None) -> Reply:
-        """Send one command and return its reply; raise on a device error or no answer."""
+    def command(self, name: str, fields: Mapping[str, Any] | None = None, *,
+                drop_earlier_samples: bool = False) -> Reply:
+        """Send one command and return its reply; raise on a device error or no answer.
+
+        ``drop_earlier_samples``: once the reply is in, discard the samples received before
+        it (counted in :attr:`stale_samples`); ``start`` uses it, since those belong to an
+        earlier stream (a session that ended without ``stop``, e.g. a killed program).
+        """
         frame = encode_command(name, fields)
         echoes = 0
         for _attempt in range(self.retries + 1):
@@ -197,8 +211,16 @@ class RigClient:
                     if isinstance(message, CommandEcho):
                         echoes += 1
                     keep.append(message)
-                if len(block.samples) or keep:
-                    self._pending.append((Decoded(block.samples, tuple(keep)), self.streaming))
+                samples = block.samples
+                if drop_earlier_samples and isinstance(found, Reply):
+                    cut = found.at_sample
+                    self.stale_samples += cut + sum(len(p.samples) for p, _ in self._pending)
+                    self._pending = [(Decoded(messages=_at_start(p.messages, len(p.samples))), s)
+                                     for p, s in self._pending if p.messages]
+                    samples = samples[cut:]
+                    keep = [_shift(m, -min(cut, m.at_sample)) for m in keep]
+                if len(samples) or keep:
+                    self._pending.append((Decoded(samples, tuple(keep)), self.streaming))
                 if isinstance(found, ErrorNotice):
                     raise DeviceError(f"the rig refused {name}: {found.message} ({found.code})")
                 if found is not None:
@@ -285,8 +307,9 @@ class RigClient:
         return AdcConfig.from_fields(reply.fields)
 
     def start(self) -> None:
-        """Start streaming; sequence numbers start at 0."""
-        self.command("start")
+        """Start streaming; sequence numbers start at 0. Samples still arriving from an
+        earlier stream, before the rig's reply, are discarded (:attr:`stale_samples`)."""
+        self.command("start", drop_earlier_samples=True)
         self.streaming = True
 
     def stop(self) -> int:
