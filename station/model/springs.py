@@ -44,13 +44,16 @@ SIDE_FEA: dict[float, float] = {
 #: Side spring families: name -> (first T, last T), mm.
 SIDE_FAMILIES: dict[str, tuple[float, float]] = {"A": (1.0, 1.5), "B": (1.6, 2.0), "C": (2.1, 2.5)}
 
-#: Base spring (width W, thickness T) (mm) -> FEA slope (N/mm): the FEA reaction force at
-#: 10 mm compression divided by 10, Table 2.
-BASE_FEA: dict[tuple[float, float], float] = {
-    (16.0, 1.0): 0.3176, (16.0, 1.2): 0.5520, (16.0, 1.4): 0.8838, (16.0, 1.6): 1.3285, (16.0, 1.8): 1.9080,
-    (20.0, 1.0): 0.1597, (20.0, 1.2): 0.2765, (20.0, 1.4): 0.4423, (20.0, 1.6): 0.6615, (20.0, 1.8): 0.9513,
-    (24.0, 1.0): 0.0911, (24.0, 1.2): 0.1580, (24.0, 1.4): 0.2518, (24.0, 1.6): 0.3747, (24.0, 1.8): 0.5416,
+#: Base spring (width W, thickness T) (mm) -> FEA reaction force at 10 mm compression (N).
+BASE_FEA_FORCE_AT_10MM_N: dict[tuple[float, float], float] = {
+    (16.0, 1.0): 3.176, (16.0, 1.2): 5.52, (16.0, 1.4): 8.838, (16.0, 1.6): 13.285, (16.0, 1.8): 19.08,
+    (20.0, 1.0): 1.597, (20.0, 1.2): 2.765, (20.0, 1.4): 4.423, (20.0, 1.6): 6.615, (20.0, 1.8): 9.513,
+    (24.0, 1.0): 0.911, (24.0, 1.2): 1.58, (24.0, 1.4): 2.518, (24.0, 1.6): 3.747, (24.0, 1.8): 5.416,
 }  # fmt: skip
+
+#: Base spring (W, T) -> FEA slope (N/mm), Table 2: the force above divided by 10, computed
+#: exactly as the sandbox does so that its floating-point values are reproduced bit for bit.
+BASE_FEA: dict[tuple[float, float], float] = {k: f / 10 for k, f in BASE_FEA_FORCE_AT_10MM_N.items()}
 
 #: Table 2's (B) column: the base spring's arm length, mm (informational).
 BASE_ARM_LENGTH_MM: dict[tuple[float, float], float] = {
