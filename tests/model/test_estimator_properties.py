@@ -173,3 +173,12 @@ def test_any_valid_profile_gives_a_finite_curve(left, right, mode, base):
         assert (side.deflection_mm >= 0).all() and (side.friction_n >= 0).all()
         ok = np.array([x == "contact" for x in side.status])
         assert np.isfinite(side.contact_s_mm[ok]).all() and np.isnan(side.contact_s_mm[~ok]).all()
+
+
+@pytest.mark.parametrize("mode", ["sandbox", "exact"])
+def test_a_deep_detent_loses_contact_and_says_so(mode):
+    est = estimate(Mechanism(generators.detent(width_mm=4, depth_mm=2.5), base_spring=False), mode=mode)
+    lost = np.array([s == "no_contact" for s in est.status])
+    assert lost.any() and not lost[0] and not lost[-1]
+    assert np.all(est.forward_n[lost] == 0) and np.all(est.reverse_n[lost] == 0)
+    assert any("loses contact" in w for w in est.warnings)
