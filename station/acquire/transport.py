@@ -83,10 +83,16 @@ def open_transport(port_or_url: str, *, baudrate: int = DEFAULT_BAUDRATE) -> Tra
         else:
             if not os.path.exists(port_or_url):
                 raise TransportError(f"no such serial port: {port_or_url}")
+            if os.path.isdir(port_or_url):
+                raise TransportError(f"{port_or_url} is a folder, not a serial port")
+            if os.path.isfile(port_or_url):
+                raise TransportError(f"{port_or_url} is a regular file, not a serial port")
             port = serial.Serial(port_or_url, baudrate=baudrate, timeout=0.1, exclusive=True)
     except TransportError:
         raise
     except (serial.SerialException, OSError, ValueError) as exc:
+        if "Inappropriate ioctl" in str(exc):  # ENOTTY: a device, but not a terminal
+            raise TransportError(f"{port_or_url} is not a serial port (it is not a terminal device)") from exc
         raise TransportError(f"cannot open {port_or_url}: {exc}") from exc
     return Transport(port, port_or_url)
 

@@ -11,6 +11,7 @@ ends the run, the samples received are in the file.
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 import time
@@ -86,8 +87,13 @@ def _check_args(args: argparse.Namespace) -> None:
         raise UsageError(f"--cut must be 1 or more, got {args.cut}")
     if args.cycles is not None and args.cycles < 1:
         raise UsageError(f"--cycles must be 1 or more, got {args.cycles}")
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError(f"--duration must be positive, got {args.duration:g}")
+    if args.duration is not None and not 0 < args.duration < math.inf:
+        raise UsageError(f"--duration must be a positive number of seconds, got {args.duration:g}")
+    for option, value in (("--tare-window", args.tare_window), ("--progress-every", args.progress_every)):
+        if value is not None and not 0 < value < math.inf:
+            raise UsageError(f"{option} must be a positive number of seconds, got {value:g}")
+    if not 0 <= args.min_free_mb < math.inf:
+        raise UsageError(f"--min-free-mb must be 0 or more, got {args.min_free_mb:g}")
     if args.rate is not None and args.rate not in (8, 16, 32, 64, 128, 250, 475, 860):
         raise UsageError(f"--rate must be one of 8, 16, 32, 64, 128, 250, 475, 860 SPS, got {args.rate}")
     if not args.sample.strip():

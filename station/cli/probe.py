@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import time
 from collections import Counter
 from pathlib import Path
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from station.errors import DisconnectedError, RigTimeoutError, UsageError
+from station.firmware.protocol import RATES_SPS
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -35,10 +37,16 @@ def run(args: argparse.Namespace) -> int:
 
     if args.samples < 0:
         raise UsageError(f"--samples must be positive, got {args.samples}")
+    if args.rate is not None and args.rate not in RATES_SPS:
+        raise UsageError(f"--rate must be one of {', '.join(map(str, RATES_SPS))} SPS, got {args.rate}")
+    if not 0 < args.timeout < math.inf:
+        raise UsageError(f"--timeout must be a positive number of seconds, got {args.timeout:g}")
     if args.dump and not args.samples:
         raise UsageError("--dump needs --samples N")
     if args.dump and not Path(args.dump).resolve().parent.is_dir():
         raise UsageError(f"--dump: folder of {args.dump} does not exist")
+    if args.dump and Path(args.dump).is_dir():
+        raise UsageError(f"--dump: {args.dump} is a folder; give a file name")
     port = args.port or discover_rig()
     client = RigClient(open_transport(port))
     try:

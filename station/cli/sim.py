@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import signal
 import sys
 import threading
@@ -72,13 +74,17 @@ def run(args: argparse.Namespace) -> int:
 
     if args.cut < 1:
         raise UsageError(f"--cut counts from 1, got {args.cut}")
-    if args.time_scale <= 0:
-        raise UsageError(f"--time-scale must be positive, got {args.time_scale:g}")
+    if not 0 < args.time_scale < math.inf:
+        raise UsageError(f"--time-scale must be a positive number, got {args.time_scale:g}")
     plan = FaultPlan.parse(args.faults)
     for option in ("truth", "ledger"):
         path = getattr(args, option)
         if path and not Path(path).resolve().parent.is_dir():
             raise UsageError(f"--{option}: folder of {path} does not exist")
+        if path and Path(path).is_dir():
+            raise UsageError(f"--{option}: {path} is a folder; give a file name")
+        if path and not os.access(Path(path).resolve().parent, os.W_OK):
+            raise UsageError(f"--{option}: cannot write in the folder of {path}")
     source = _build_source(args)
     if args.truth:
         truth = getattr(source, "truth", None)
