@@ -170,7 +170,19 @@ class BatchRunner:
                     moved.append(f"{INTERRUPTED_DIR}/{path.name}")
             except OSError:
                 continue  # left in place: the report will show it, nothing is lost
+        if moved:
+            self._recover(self.batch_dir / INTERRUPTED_DIR)
         return tuple(moved)
+
+    @staticmethod
+    def _recover(folder: Path) -> None:
+        """Finalize files a dead writer left open (marked ``incomplete``, data kept)."""
+        from station.storage.recovery import recover
+
+        try:
+            recover(folder)
+        except StationError:
+            pass  # `station recover` can still do it; the data is in the file either way
 
     @staticmethod
     def find_resumable(runs_dir: str | Path) -> list[Path]:
