@@ -60,7 +60,7 @@ def test_open_errors_are_transport_errors(tmp_path):
         open_transport(str(tmp_path / "nothing"))
     not_a_tty = tmp_path / "file"
     not_a_tty.write_text("x")
-    with pytest.raises(TransportError, match="cannot open"):
+    with pytest.raises(TransportError, match="not a serial port"):
         open_transport(str(not_a_tty))
     with pytest.raises(TransportError):
         open_transport("nosuchscheme://x")
