@@ -93,8 +93,8 @@ class Estimate:
     def peak_n(self) -> float:
         return float(np.max(self.forward_n)) if len(self.forward_n) else 0.0
 
-    def to_json_dict(self, *, sides: bool = True) -> dict[str, Any]:
-        """The ``station estimate --format json`` object."""
+    def to_json_dict(self, *, sides: bool = False) -> dict[str, Any]:
+        """The ``station estimate --format json`` object (``sides=True``: as ``--detail``)."""
         out: dict[str, Any] = {
             "name": self.name,
             "mode": self.mode,
