@@ -14,7 +14,8 @@ where their descriptions come from):
 - run prefixes (``Latest: Force (N)``, ``Run 1: ...``), several runs side by side (the first
   is read and the run says so), an optional contact column (0/1, ON/OFF, true/false).
 
-Press and release are found from the displacement (:mod:`station.acquire.segment`). Forces or
+Press and release are found from the displacement of the whole recording
+(:mod:`station.storage.import_strokes`: turns at the middle of each dwell). Forces or
 displacements that are mostly negative (compression reported negative) are flipped so that
 pressing is positive, and the run says so.
 """
@@ -31,9 +32,9 @@ from typing import Sequence
 
 import numpy as np
 
-from station.acquire.segment import segment
 from station.errors import ImportFormatError
 from station.storage import layout
+from station.storage.import_strokes import split_strokes
 from station.storage.import_text import (
     DISP_UNITS_MM,
     FORCE_UNITS_N,
@@ -578,7 +579,7 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
             sign["displacement"] = "flipped"
             notes.append("displacement sign flipped (pressing negative in the file)")
     time_s = _times(np.asarray(times), lay.time, pre, opts, notes)
-    direction, stroke, cycles = segment(time_s, disp_mm)
+    split = split_strokes(disp_mm)
 
     def described(col: Column | None, unit: str | None, seen: set[str] | None = None) -> dict | None:
         if col is None:
@@ -595,7 +596,7 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
     return ImportedData(
         time_s=time_s, force_n=force_n, disp_mm=disp_mm,
         contact=np.asarray(contact, dtype="u1") if ci is not None else None,
-        direction=direction, stroke=stroke, cycles=cycles,
+        direction=split.direction, stroke=split.stroke, cycles=split.cycles,
         source_format=lay.fmt,
         header_lines=tuple(lines[:line_nos[lay.header] if lay.header is not None
                                  else line_nos[data_start] - 1][-40:]),

@@ -4,7 +4,6 @@ the right samples, peak force, press/release split, and analyze to the right key
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -17,14 +16,6 @@ from station.storage.importers import parse_fd_csv
 IMPORTS = Path(__file__).resolve().parents[1] / "data" / "imports"
 EXPECTED = json.loads((IMPORTS / "expected.json").read_text())
 NAMES = sorted(EXPECTED)
-#: The station labels a turn once displacement has moved this far back (segment.py).
-HYSTERESIS_MM = 0.05
-
-
-def lag_samples(truth: dict) -> int:
-    return math.ceil(HYSTERESIS_MM / truth["mm_per_sample"]) + 2
-
-
 @pytest.mark.parametrize("name", NAMES)
 def test_sample_count_peak_and_format(name):
     truth = EXPECTED[name]
@@ -40,14 +31,15 @@ def test_sample_count_peak_and_format(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_press_release_split(name):
+    """Press starts as the stand leaves rest and turns to release at the middle of the bottom
+    dwell (the key-switch community's convention); the split does not lag."""
     truth = EXPECTED[name]
     data = parse_fd_csv(IMPORTS / name)
-    first_release = int(np.flatnonzero(data.direction == -1)[0])
-    turn = truth["first_release_index"]
-    assert turn <= first_release <= turn + lag_samples(truth)
-    # Everything labelled press before the turn moves down or stays (no release mixed in).
-    press = np.flatnonzero(data.direction[:turn] == 1)
-    assert press.size > 0 and np.all(np.diff(data.disp_mm[press[0]:turn]) >= -1e-9)
+    assert int(np.flatnonzero(data.direction == -1)[0]) == truth["turn_index"]
+    first_press = int(np.flatnonzero(data.direction == 1)[0])
+    leaves_band = int(np.flatnonzero(data.disp_mm > 0.02 * truth["travel_mm"])[0])
+    assert truth["press_start_index"] <= first_press <= leaves_band + 1
+    assert np.all(data.direction[first_press:truth["turn_index"]] == 1)
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -75,12 +75,23 @@ def record(rate_sps, travel_mm, speed_mm_s, cycles, kind, seed, k=0.5) -> Stroke
     return Stroke(t, d, f, contact, phase)
 
 
+def turn_index(d_mm: np.ndarray) -> int:
+    """The middle of the first bottom dwell (the samples at the largest displacement of the
+    first cycle): where the key-switch community splits press from release."""
+    top = float(d_mm.max())
+    first = int(np.flatnonzero(d_mm == top)[0])
+    last = first
+    while last + 1 < d_mm.size and d_mm[last + 1] == top:
+        last += 1
+    return (first + last + 1) // 2
+
+
 def truth(name: str, d_mm, f_n, phase, contact=None, cycles: int = 1, **extra) -> dict:
     d_mm, f_n = np.asarray(d_mm, float), np.asarray(f_n, float)
     ipk = int(np.argmax(f_n))
     out = {"file": name, "n_samples": int(d_mm.size), "peak_force_n": float(f_n[ipk]),
            "peak_disp_mm": float(d_mm[ipk]), "travel_mm": float(d_mm.max()), "cycles": cycles,
-           "first_release_index": int(np.flatnonzero(np.asarray(phase) < 0)[0]),
+           "turn_index": turn_index(d_mm), "press_start_index": int(np.flatnonzero(d_mm > 0)[0]),
            "mm_per_sample": float(np.max(np.abs(np.diff(d_mm)))), **extra}
     if contact is not None:
         c = np.asarray(contact)
