@@ -76,13 +76,14 @@ def bin_curve(disp_mm: np.ndarray, force_n: np.ndarray, grid_mm: np.ndarray) -> 
 def direction_masks(disp_mm: np.ndarray, direction: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Boolean masks of the press and release samples.
 
-    Uses the run's ``direction`` column (+1 press, -1 release) when it labels any sample;
+    Uses the run's ``direction`` column (+1 press, -1 release) when it labels any sample, with
+    the turning points moved back to the deepest (shallowest) sample (:func:`refine_turns`);
     otherwise (data imported without labels) press is everything up to the deepest point and
     release everything after it.
     """
     x = np.asarray(disp_mm, dtype=float)
     if direction is not None:
-        dirn = np.asarray(direction)
+        dirn = refine_turns(x, direction)
         press, release = dirn == PRESS, dirn == RELEASE
         if press.any():
             return press, release
@@ -91,6 +92,36 @@ def direction_masks(disp_mm: np.ndarray, direction: np.ndarray | None) -> tuple[
     i = int(np.nanargmax(x))
     n = np.arange(x.size)
     return n <= i, n > i
+
+
+def refine_turns(disp_mm: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Direction labels with each press→release turn right after the deepest sample of the
+    press (and each release→press turn right after the shallowest sample of the release).
+
+    The acquisition labels a turn only once the displacement has come back by its hysteresis,
+    so the last few samples of a labelled press (and any rest label in between) already belong
+    to the release and carry its force. The turn goes after the *last* sample at the extreme,
+    so a hold there stays with the stroke that reached it. NaN displacements never move a turn.
+    """
+    d = np.asarray(direction).astype(np.int8, copy=True)
+    x = np.asarray(disp_mm, dtype=float)
+    if d.size < 2 or x.shape != d.shape:
+        return d
+    change = np.flatnonzero(d[1:] != d[:-1]) + 1
+    runs = list(zip(np.concatenate(([0], change)).tolist(), np.concatenate((change, [d.size])).tolist()))
+    moving = [(a, b, int(d[a])) for a, b in runs if d[a] != REST]
+    for (a, _, here), (c, _, nxt) in zip(moving, moving[1:]):
+        if here == nxt:
+            continue
+        seg = x[a:c]  # the stroke, and the rest labels between it and the next stroke
+        if not np.isfinite(seg).any():
+            continue
+        ext = np.nanmax(seg) if here == PRESS else np.nanmin(seg)
+        at = np.flatnonzero(np.abs(seg - ext) <= 1e-9)
+        t = a + int(at[-1]) + 1
+        # only the samples of the stroke itself and the lag-labelled rest after it move
+        d[t:c] = np.where(d[t:c] == here, nxt, np.where(d[t:c] == REST, nxt, d[t:c]))
+    return d
 
 
 def rest_zero_mm(disp_mm: np.ndarray, direction: np.ndarray | None) -> float:

@@ -58,3 +58,21 @@ def test_area_between_does_not_bridge_gaps():
     up = np.array([1, 1, np.nan, 1, 1, 1], float)
     lo = np.zeros(6)
     assert area_between(d, up, lo) == pytest.approx(1.0 + 2.0)
+
+
+def test_turns_move_back_to_the_deepest_sample():
+    from station.model.curves import refine_turns
+
+    x = np.array([0, 1, 2, 3, 2.9, 2.8, 2, 1, 0.1, 0.2, 1, 2], float)
+    labels = np.array([1, 1, 1, 1, 1, 1, -1, -1, -1, -1, 1, 1])  # each turn labelled late
+    assert refine_turns(x, labels).tolist() == [1, 1, 1, 1, -1, -1, -1, -1, -1, 1, 1, 1]
+    press, release = direction_masks(x, labels)
+    assert np.flatnonzero(release)[0] == 4
+
+
+def test_turn_after_a_hold_and_lag_labelled_rest():
+    from station.model.curves import refine_turns
+
+    x = np.array([0, 1, 2, 3, 3, 3, 2.9, 2.8, 2, 1], float)
+    labels = np.array([1, 1, 1, 1, 1, 1, 1, 0, -1, -1])  # hold at 3 mm, turn seen late, a rest label
+    assert refine_turns(x, labels).tolist() == [1, 1, 1, 1, 1, 1, -1, -1, -1, -1]
