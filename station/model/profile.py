@@ -204,6 +204,27 @@ def load_profile(path: str | os.PathLike[str], *, length_mm: float | None = DEFA
         raise ProfileError(f"{path}: {exc}") from exc
 
 
+def load_sandbox_right(path: str | os.PathLike[str], *, length_mm: float | None = DEFAULT_LENGTH_MM) -> Profile | None:
+    """The RIGHT profile of a double-sided sandbox export (``profiles.right.points_us``), else None.
+
+    Plain profile files (``{"points": ...}``) and single-sided exports give None.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".json":
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        points = data["profiles"]["right"]["points_us"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if points is None:
+        return None
+    try:
+        return Profile.validated(points, name=f"{data.get('case', path.stem)}-right", length_mm=length_mm)
+    except ProfileError as exc:
+        raise ProfileError(f"{path}: right profile: {exc}") from exc
+
+
 def save_profile(profile: Profile, path: str | os.PathLike[str]) -> Path:
     """Write a profile as JSON."""
     path = Path(path)

@@ -110,3 +110,18 @@ def test_examples_and_a_lab_spring_table(tmp_path):
     assert max(b["forward_n"]) > max(a["forward_n"])
     bad = station("estimate", "--example", "nope")
     assert bad.returncode == 2 and "unknown --example" in bad.stderr
+
+
+def test_a_double_sided_sandbox_export_brings_its_right_profile(tmp_path):
+    export = {
+        "case": "two", "sides": "DOUBLE",
+        "profiles": {"left": {"points_us": [[0, 0], [0, 10], [1, 11.5], [0, 13], [0, 16.5]]},
+                     "right": {"points_us": [[0, 0], [0, 8], [0.5, 9], [0, 10], [0, 16.5]]}},
+    }
+    path = tmp_path / "two.json"
+    path.write_text(json.dumps(export))
+    out = station("estimate", str(path), "--format", "json", "--detail")
+    assert out.returncode == 0, out.stderr
+    obj = json.loads(out.stdout)
+    assert sorted(obj["sides"]) == ["left", "right"]
+    assert obj["sides"]["left"]["force_n"] != obj["sides"]["right"]["force_n"]
