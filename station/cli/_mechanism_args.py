@@ -16,13 +16,17 @@ from station.model.springs import BASE_FACTOR, SIDE_FACTOR, SpringTable, load_ta
 
 
 def add_mechanism_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --right, --symmetric, --no-base-spring, --side-thickness, --base-width,
+    """Add --right, --symmetric, --no-base-spring/--base-spring, --side-thickness, --base-width,
     --base-thickness, --travel, --side-factor, --base-factor, --kerf and --spring-table."""
     g = parser.add_argument_group("mechanism")
     sides = g.add_mutually_exclusive_group()
     sides.add_argument("--right", metavar="PROFILE", help="right profile (.json/.svg): double-sided, asymmetric")
     sides.add_argument("--symmetric", action="store_true", help="double-sided, the right side mirrors the left")
-    g.add_argument("--no-base-spring", dest="base_spring", action="store_false", help="no base (return) spring")
+    base = g.add_mutually_exclusive_group()
+    base.add_argument("--no-base-spring", dest="base_spring", action="store_const", const=False, default=None,
+                      help="no base (return) spring")
+    base.add_argument("--base-spring", dest="base_spring", action="store_const", const=True,
+                      help="with the base spring (the default, unless a sandbox export says otherwise)")
     g.add_argument("--side-thickness", type=float, default=1.2, metavar="MM", help="side spring ring thickness T (default 1.2)")
     g.add_argument("--base-width", type=float, default=20.0, metavar="MM", help="base spring width W (default 20)")
     g.add_argument("--base-thickness", type=float, default=1.4, metavar="MM", help="base spring thickness T (default 1.4)")
@@ -62,7 +66,7 @@ def mechanism_from_args(args: argparse.Namespace, left_profile: Profile) -> Mech
         left=left_profile,
         right=right,
         symmetric=bool(getattr(args, "symmetric", False)),
-        base_spring=bool(getattr(args, "base_spring", True)),
+        base_spring=getattr(args, "base_spring", None) is not False,
         side_thickness_mm=getattr(args, "side_thickness", 1.2),
         base_width_mm=getattr(args, "base_width", 20.0),
         base_thickness_mm=getattr(args, "base_thickness", 1.4),

@@ -74,18 +74,22 @@ def run(args: argparse.Namespace) -> int:
     table = spring_table_from_args(args)
     from dataclasses import replace
 
-    from station.model.profile import load_sandbox_right
+    from station.model.profile import load_sandbox_right, load_sandbox_spring
 
     lefts = [load_left_profile(p, args) for p in args.profiles] + [_generated(n, args) for n in args.example]
     lefts = lefts or [_example_profile(args)]
     mechs = [mechanism_from_args(args, left) for left in lefts]
-    if not args.right and not args.symmetric:
-        # A double-sided sandbox export carries its own right profile.
-        length = mechs[0].profile_length_mm
-        for i, path in enumerate(args.profiles):
+    # A sandbox export carries its own right profile and base spring setting; options win.
+    length = mechs[0].profile_length_mm
+    for i, path in enumerate(args.profiles):
+        if not args.right and not args.symmetric:
             right = load_sandbox_right(path, length_mm=length)
             if right is not None:
                 mechs[i] = replace(mechs[i], right=right)
+        if args.base_spring is None:
+            spring = load_sandbox_spring(path)
+            if spring is not None:
+                mechs[i] = replace(mechs[i], base_spring=spring)
     estimates = []
     for mech in mechs:
         est = estimate(mech, mode=args.mode, step_mm=args.step, friction=args.friction, table=table)

@@ -204,6 +204,18 @@ def load_profile(path: str | os.PathLike[str], *, length_mm: float | None = DEFA
         raise ProfileError(f"{path}: {exc}") from exc
 
 
+def load_sandbox_spring(path: str | os.PathLike[str]) -> bool | None:
+    """Whether a sandbox export had its base spring enabled (``spring_enabled``), else None."""
+    path = Path(path)
+    if path.suffix.lower() != ".json":
+        return None
+    try:
+        value = json.loads(path.read_text(encoding="utf-8")).get("spring_enabled")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return value if isinstance(value, bool) else None
+
+
 def load_sandbox_right(path: str | os.PathLike[str], *, length_mm: float | None = DEFAULT_LENGTH_MM) -> Profile | None:
     """The RIGHT profile of a double-sided sandbox export (``profiles.right.points_us``), else None.
 

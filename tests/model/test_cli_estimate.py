@@ -39,11 +39,14 @@ def test_json_is_one_object_per_profile_with_the_listed_keys(tmp_path):
 def test_cli_json_reproduces_the_sandbox_fixture():
     fx = next(p for p in FIXTURES if "triangle" in p.name)
     ref = json.loads(fx.read_text())
-    out = station("estimate", str(fx), "--format", "json", "--no-base-spring")
-    assert out.returncode == 0, out.stderr
-    obj = json.loads(out.stdout)
-    assert np.abs(np.array(obj["forward_n"]) - ref["force"]).max() < 1e-6
-    assert np.abs(np.array(obj["reverse_n"]) - ref["forceReverse"]).max() < 1e-6
+    for extra in (["--no-base-spring"], []):  # the export's spring_enabled applies by default
+        out = station("estimate", str(fx), "--format", "json", *extra)
+        assert out.returncode == 0, out.stderr
+        obj = json.loads(out.stdout)
+        assert np.abs(np.array(obj["forward_n"]) - ref["force"]).max() < 1e-6
+        assert np.abs(np.array(obj["reverse_n"]) - ref["forceReverse"]).max() < 1e-6
+    forced = json.loads(station("estimate", str(fx), "--format", "json", "--base-spring").stdout)
+    assert max(forced["base_n"]) > 2.0
 
 
 def test_csv_and_plot_formats(tmp_path):
