@@ -22,6 +22,8 @@ def run(args: argparse.Namespace) -> int:
     if not folder.exists():
         raise UsageError(f"no such folder: {folder}")
     infos = list_runs(folder)
+    if folder.is_file() and infos and infos[0].status == "unreadable":
+        raise UsageError(infos[0].error or f"{folder} is not a run file")
     if args.json:
         for info in infos:
             print(json.dumps({**info.__dict__, "path": str(info.path)}))
@@ -44,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _rel(path: Path, folder: Path) -> str:
+    if path == folder:
+        return str(path)
     try:
         return str(path.relative_to(folder))
     except ValueError:

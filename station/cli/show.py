@@ -24,6 +24,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from station.storage.reader import load_run
 
+    if args.height < 5:
+        raise UsageError("--height must be at least 5")
+    if args.width is not None and args.width < 30:
+        raise UsageError("--width must be at least 30")
     run_ = load_run(args.run)
     meta = run_.meta
     if args.json:
@@ -62,8 +66,6 @@ def run(args: argparse.Namespace) -> int:
     if not len(data):
         print("(no samples)")
         return 0
-    if args.height < 5:
-        raise UsageError("--height must be at least 5")
     width = args.width or shutil.get_terminal_size((100, 24)).columns
     text = render_plot(data, width=width, height=args.height,
                        title=f"{meta.get('sample')} cut {meta.get('cut')} ({meta.get('status')})")

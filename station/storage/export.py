@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import csv
+import errno
 import io
+import os
+import shutil
 from pathlib import Path
 from typing import TextIO
 
@@ -17,7 +20,10 @@ CSV_COLUMNS = {name: (ds, units or "") for name, _, ds, units in layout.COLUMNS}
 
 def write_csv(run_path: str | Path, out: TextIO) -> int:
     """Write the run's samples as CSV to ``out``; returns the number of rows."""
-    run = load_run(run_path)
+    return _write_rows(load_run(run_path), out)
+
+
+def _write_rows(run, out: TextIO) -> int:
     names = list(layout.COLUMN_NAMES)
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([CSV_COLUMNS[n][0] for n in names])
@@ -29,15 +35,40 @@ def write_csv(run_path: str | Path, out: TextIO) -> int:
 
 
 def export_csv(run_path: str | Path, out_path: str | Path | None = None, *, overwrite: bool = False) -> Path:
-    """Export beside the run (``<run>.csv``) or to ``out_path``; never overwrites unless asked."""
+    """Export beside the run (``<run>.csv``) or to ``out_path``; never overwrites unless asked.
+
+    The run is read first and the CSV written to a hidden temporary file that is then linked
+    to its name, so a file that is not a run, or a failed write, leaves no CSV behind.
+    """
     run_path = Path(run_path)
     target = Path(out_path) if out_path else run_path.with_suffix(".csv")
-    mode = "w" if overwrite else "x"
+    if target.exists() and not overwrite:
+        raise StorageError(f"{target} exists; choose another --out (nothing was overwritten)")
+    run = load_run(run_path)
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
     try:
-        with open(target, mode, newline="", encoding="utf-8") as fh:
-            write_csv(run_path, fh)
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            _write_rows(run, fh)
+        if overwrite:
+            os.replace(tmp, target)
+        else:
+            _link_exclusive(tmp, target)
     except FileExistsError as exc:
         raise StorageError(f"{target} exists; choose another --out (nothing was overwritten)") from exc
     except OSError as exc:
         raise StorageError(f"cannot write {target}: {exc.strerror or exc}") from exc
+    finally:
+        tmp.unlink(missing_ok=True)
     return target
+
+
+def _link_exclusive(tmp: Path, target: Path) -> None:
+    """Give ``tmp`` the name ``target`` unless that exists (FileExistsError)."""
+    try:
+        os.link(tmp, target)
+    except OSError as exc:
+        if exc.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EXDEV):
+            raise
+        # no hard links here (a FAT-formatted USB stick): create exclusively and copy
+        with open(target, "xb") as out, open(tmp, "rb") as src:
+            shutil.copyfileobj(src, out)
