@@ -90,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         d = {"file": str(r.path), **f.to_dict()}
         d["kind"] = i.kind if i else args.kind
         d["variant"] = i.variant if i else None
+        d["variant_assumed"] = bool(i.assumed) if i else None
         per_run.append(d)
     out = {
         "kind": kind,
@@ -121,6 +122,9 @@ def run(args: argparse.Namespace) -> int:
         if s.paper_factor is not None:
             line += f" vs the paper's {s.paper_factor:.2f} (SD {s.paper_sd:.3f})"
     print(line)
+    if any(i is not None and i.assumed for i in infos):
+        print("note: some runs do not name their spring variant; the station's default was assumed "
+              "for the FEA slope (give --thickness/--width or --fea-slope)")
     if table_path:
         print(f"lab spring table written: {table_path}")
     return 0
@@ -134,6 +138,9 @@ def _write_table(path: Path, kind: str, fits, infos) -> Path:
         if i is None or f.factor is None or f.fea_slope_n_per_mm is None:
             raise UsageError("--table-out needs the FEA slope of every sample (the spring variant in "
                              "the run, --thickness/--width, or --fea-slope)")
+        if i.assumed:
+            raise UsageError(f"{f.label}: the run does not name its spring variant; give --thickness"
+                             + (" and --width" if i.kind == "base" else "") + " to write a table")
         spec = i.spec
         try:
             key = (float(spec["thickness_mm"]) if i.kind == "side"

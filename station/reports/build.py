@@ -54,7 +54,7 @@ def write_spring_table(data: BatchData, path: Path) -> Path | None:
     for fam in data.springs:
         by_variant: dict[tuple, list] = {}
         for fit, info in zip(fam.fits, fam.infos):
-            if info is None or fit.factor is None or fit.fea_slope_n_per_mm is None:
+            if info is None or info.assumed or fit.factor is None or fit.fea_slope_n_per_mm is None:
                 continue
             spec = info.spec
             key = ((float(spec["thickness_mm"]),) if fam.kind == "side" and "thickness_mm" in spec

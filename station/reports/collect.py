@@ -104,12 +104,21 @@ class SpringInfo:
     """e.g. "T 1.2 mm" or "W 20 × T 1.4 mm"."""
     fea_slope_n_per_mm: float | None
     spec: Mapping[str, Any] = field(default_factory=dict)
+    """The variant's dimensions (``thickness_mm``, and ``width_mm`` for a base spring)."""
+    assumed: bool = False
+    """True when the run does not name its variant and the station's default is assumed."""
+
+
+#: The station's default springs (those of a default Mechanism and of the virtual rig).
+DEFAULT_SIDE_THICKNESS_MM = 1.2
+DEFAULT_BASE_MM = (20.0, 1.4)
 
 
 def spring_info(run: Any, kind: str | None = None) -> SpringInfo | None:
-    """The spring under test: from the run's ``spring`` metadata or its rig name, with the FEA
-    slope from the metadata or the paper's tables. None for a mechanism run (unless ``kind``
-    forces a spring reading)."""
+    """The spring under test: from the run's ``spring`` metadata, its mechanism or its rig
+    name, with the FEA slope from the metadata or the paper's tables. A run that names no
+    variant is taken to hold the station's default spring of its kind (``assumed``). None for
+    a mechanism run, unless ``kind`` asks for a spring reading."""
     spec = dict(run.spring or {})
     rig = str(run.meta.get("rig") or "")
     k = kind or spec.get("kind") or spec.get("spring_kind") or SPRING_RIGS.get(rig)
@@ -118,24 +127,32 @@ def spring_info(run: Any, kind: str | None = None) -> SpringInfo | None:
     if k not in ("side", "base"):
         raise AnalysisError(f"unknown spring kind {k!r} (use side or base)")
     mech = getattr(run, "mechanism", None)
-    t = spec.get("thickness_mm")
-    w = spec.get("width_mm")
+    t, w = spec.get("thickness_mm"), spec.get("width_mm")
     if k == "side":
         t = t if t is not None else getattr(mech, "side_thickness_mm", None)
-        variant = f"T {float(t):g} mm" if t is not None else "side spring"
+        assumed = t is None
+        t = float(DEFAULT_SIDE_THICKNESS_MM if t is None else t)
+        dims = {"thickness_mm": t}
+        variant = f"T {t:g} mm"
     else:
         t = t if t is not None else getattr(mech, "base_thickness_mm", None)
         w = w if w is not None else getattr(mech, "base_width_mm", None)
-        variant = f"W {float(w):g} × T {float(t):g} mm" if t is not None and w is not None else "base spring"
-    fea = spec.get("fea_slope_n_per_mm")
-    if fea is None and t is not None:
+        assumed = t is None or w is None
+        w = float(DEFAULT_BASE_MM[0] if w is None else w)
+        t = float(DEFAULT_BASE_MM[1] if t is None else t)
+        dims = {"width_mm": w, "thickness_mm": t}
+        variant = f"W {w:g} × T {t:g} mm"
+    if assumed:
+        variant += " (assumed: the run names no variant)"
+    fea = None if assumed else spec.get("fea_slope_n_per_mm")
+    if fea is None:
         from station.model import springs
 
         try:
-            fea = springs.side_fea_slope(float(t)) if k == "side" else springs.base_fea_slope(float(w), float(t))
-        except (StationError, TypeError, ValueError):
+            fea = springs.side_fea_slope(t) if k == "side" else springs.base_fea_slope(w, t)
+        except StationError:
             fea = None
-    return SpringInfo(k, variant, None if fea is None else float(fea), spec)
+    return SpringInfo(k, variant, None if fea is None else float(fea), {**spec, "kind": k, **dims}, assumed)
 
 
 def cycle_bounds(a: RunArrays, *, min_span: float = 0.5) -> list[tuple[int, int]]:

@@ -168,3 +168,18 @@ def test_analyze_several_runs_is_one_json_object(tmp_path, capsys):
     code, out, _ = run_cli(capsys, "analyze", *map(str, paths), "--json")
     d = json.loads(out)
     assert code == 0 and d["n_runs"] == 2 and d["runs"][0]["peak_force_n"] > d["runs"][1]["peak_force_n"]
+
+
+def test_fit_a_run_that_names_no_spring_assumes_the_default(tmp_path, capsys):
+    x, d, s = cycles_of(4.5, cycles=2)
+    f = 0.57 * 0.3905 * np.maximum(x - 0.1, 0)
+    path = write_run(tmp_path / "runs", sample="anon", cut=1, batch="x", disp=x, force=f,
+                     direction=d, stroke=s)
+    code, out, _ = run_cli(capsys, "fit", str(path), "--kind", "side", "--json")
+    r = json.loads(out)["runs"][0]
+    assert code == 0 and r["variant_assumed"] is True and r["factor"] == pytest.approx(0.57, abs=0.005)
+    code, _, err = run_cli(capsys, "fit", str(path), "--kind", "side", "--table-out", str(tmp_path / "t.json"))
+    assert code == 2 and "--thickness" in err
+    code, out, _ = run_cli(capsys, "fit", str(path), "--kind", "side", "--thickness", "1.2",
+                           "--table-out", str(tmp_path / "t.json"), "--json")
+    assert code == 0 and json.loads(out)["runs"][0]["variant_assumed"] is False
