@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         fac = "—" if f.factor is None else f"{f.factor:.4f}"
         fea_s = "—" if f.fea_slope_n_per_mm is None else f"{f.fea_slope_n_per_mm:.4f}"
         rng = f"{f.range_mm[0]:.2f}–{f.range_mm[1]:.2f}"
-        print(f"{f.label[:24]:<24} {(i.variant if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
+        print(f"{f.label[:24]:<24} {((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
               f"{f.residual_rms_n:>8.4f} {f.onset_mm:>7.3f} {rng:>13} {fea_s:>7} {fac:>7}")
         if f.strokes:
             print(f"{'':<24}   per stroke: k " + ", ".join(f"{x.k_n_per_mm:.4f}" for x in f.strokes) + " N/mm")
@@ -123,7 +123,7 @@ def run(args: argparse.Namespace) -> int:
             line += f" vs the paper's {s.paper_factor:.2f} (SD {s.paper_sd:.3f})"
     print(line)
     if any(i is not None and i.assumed for i in infos):
-        print("note: some runs do not name their spring variant; the station's default was assumed "
+        print("* the run does not name its spring; the station's default was assumed "
               "for the FEA slope (give --thickness/--width or --fea-slope)")
     if table_path:
         print(f"lab spring table written: {table_path}")

@@ -101,12 +101,16 @@ class SpringInfo:
     kind: str
     """"side" or "base"."""
     variant: str
-    """e.g. "T 1.2 mm" or "W 20 × T 1.4 mm"."""
+    """e.g. "T 1.2 mm" or "W 20 × T 1.4 mm" (see ``label`` for display)."""
     fea_slope_n_per_mm: float | None
     spec: Mapping[str, Any] = field(default_factory=dict)
     """The variant's dimensions (``thickness_mm``, and ``width_mm`` for a base spring)."""
     assumed: bool = False
     """True when the run does not name its variant and the station's default is assumed."""
+
+    @property
+    def label(self) -> str:
+        return f"{self.variant} (assumed)" if self.assumed else self.variant
 
 
 #: The station's default springs (those of a default Mechanism and of the virtual rig).
@@ -142,8 +146,6 @@ def spring_info(run: Any, kind: str | None = None) -> SpringInfo | None:
         t = float(DEFAULT_BASE_MM[1] if t is None else t)
         dims = {"width_mm": w, "thickness_mm": t}
         variant = f"W {w:g} × T {t:g} mm"
-    if assumed:
-        variant += " (assumed: the run names no variant)"
     fea = None if assumed else spec.get("fea_slope_n_per_mm")
     if fea is None:
         from station.model import springs
@@ -201,6 +203,11 @@ def fit_run(run: Any, *, kind: str | None = None, fea: FEACurve | None = None,
     """Fit one spring run. Without ``fea``/``fea_slope_n_per_mm`` the FEA slope of the spring
     named in the run (paper table) gives the correction factor, when ``use_table``."""
     info = spring_info(run, kind)
+    if info is None and getattr(run, "mechanism", None) is None:
+        # a run of neither a mechanism nor a named spring, fitted as a spring: the side spring
+        # is the station's default specimen (marked assumed, like an unnamed variant)
+        side = spring_info(run, "side")
+        info = None if side is None else replace(side, assumed=True)
     x, y, strokes = spring_samples(run, which)
     if fea is None and fea_slope_n_per_mm is None and use_table and info is not None:
         fea_slope_n_per_mm = info.fea_slope_n_per_mm

@@ -360,7 +360,7 @@ def spring_section(i: int, fam: SpringFamily, scatter_svg: str, factor_svg: str,
     s = fam.summary
     rows = []
     for fit, info, run in zip(fam.fits, fam.infos, fam.runs):
-        rows.append([esc(fit.label), esc(info.variant if info else ""), num(fit.k_n_per_mm, 4),
+        rows.append([esc(fit.label), esc(info.label if info else ""), num(fit.k_n_per_mm, 4),
                      num(fit.r2, 5), num(fit.residual_rms_n, 4), num(fit.onset_mm, 3),
                      f"{num(fit.range_mm[0], 2)}–{num(fit.range_mm[1], 2)}",
                      num(fit.origin.k_n_per_mm, 4), num(fit.fea_slope_n_per_mm, 4),

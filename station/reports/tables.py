@@ -127,7 +127,7 @@ def spring_rows(data: BatchData) -> list[list[Any]]:
     rows = []
     for fam in data.springs:
         for fit, info, run in zip(fam.fits, fam.infos, fam.runs):
-            rows.append([fam.kind, fit.label, info.variant if info else "", Path(run.path).name,
+            rows.append([fam.kind, fit.label, info.label if info else "", Path(run.path).name,
                          fit.k_n_per_mm, fit.r2, fit.residual_rms_n, fit.onset_mm,
                          fit.range_mm[0], fit.range_mm[1], fit.origin.k_n_per_mm, fit.origin.r2,
                          fit.fea_slope_n_per_mm, fit.factor, len(fit.strokes)])
