@@ -1,4 +1,8 @@
-"""``station import FILE``: FD data from another rig (CSV, force-gauge export) as a run."""
+"""``station import FILE``: FD data from another rig (CSV, force-gauge export) as a run.
+
+The formats read are listed in ``docs/import.md``; a file the reader cannot place gets a
+one-line error saying what is missing and which option maps it.
+"""
 
 from __future__ import annotations
 
@@ -7,20 +11,44 @@ from pathlib import Path
 
 from station.errors import UsageError
 
+FORCE_UNITS = ("N", "mN", "kN", "gf", "kgf", "lbf", "ozf")
+DISP_UNITS = ("mm", "um", "cm", "m", "in")
+TIME_UNITS = ("s", "ms", "min")
+
+
+def _unit(known: tuple[str, ...]):
+    """An argparse type accepting a unit in any case (``LBF``, ``lbF``)."""
+    by_key = {u.lower(): u for u in known}
+
+    def parse(text: str) -> str:
+        unit = by_key.get(text.strip().lower().replace("µ", "u"))
+        if unit is None:
+            raise argparse.ArgumentTypeError(f"unknown unit {text!r}; choose from {', '.join(known)}")
+        return unit
+
+    return parse
+
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="CSV file: generic, or a force-gauge export (e.g. Imada Force Recorder)")
+    parser.add_argument("file", help="CSV/TXT export: Imada, Mark-10, Instron Bluehill, Vernier, texture "
+                                     "analyser, key-switch testers or any table with force and displacement")
     parser.add_argument("--sample", help="sample ID (default: the file name)")
     parser.add_argument("--batch", default="imported", help="batch (folder under the runs folder; default imported)")
     parser.add_argument("--cut", type=int, default=1, help="cut number (default 1)")
     parser.add_argument("--operator", default=None, help="operator (default: from the station config)")
     parser.add_argument("--runs-dir", help="runs folder (default: from the station config)")
-    parser.add_argument("--force-col", help="name of the force column")
-    parser.add_argument("--force-unit", choices=["N", "mN", "gf", "kgf", "lbf"], help="force unit when the file does not say")
-    parser.add_argument("--disp-col", help="name of the displacement column")
-    parser.add_argument("--disp-unit", choices=["mm", "um", "in"], help="displacement unit when the file does not say")
-    parser.add_argument("--contact-col", help="name of a contact (switch) column, 0/1")
-    parser.add_argument("--time-col", help="name of the time column (s; found by name if omitted)")
+    col = "as named in the file (with or without its unit) or its number, 1 = first"
+    parser.add_argument("--force-col", metavar="COL", help=f"force column, {col}")
+    parser.add_argument("--force-unit", type=_unit(FORCE_UNITS), metavar="UNIT",
+                        help=f"force unit when the file does not say ({', '.join(FORCE_UNITS)})")
+    parser.add_argument("--disp-col", metavar="COL", help=f"displacement column, {col}")
+    parser.add_argument("--disp-unit", type=_unit(DISP_UNITS), metavar="UNIT",
+                        help=f"displacement unit when the file does not say ({', '.join(DISP_UNITS)})")
+    parser.add_argument("--contact-col", metavar="COL",
+                        help=f"contact (switch) column: 0/1, ON/OFF or true/false; {col} (found by name if omitted)")
+    parser.add_argument("--time-col", metavar="COL", help=f"time column, {col} (found by name if omitted)")
+    parser.add_argument("--time-unit", type=_unit(TIME_UNITS), metavar="UNIT",
+                        help=f"time unit when the file does not say ({', '.join(TIME_UNITS)}; default s)")
     parser.add_argument("--rate", type=float, default=100.0, metavar="SPS",
                         help="rows per second when the file has no time column (default 100)")
     parser.add_argument("--rig", choices=["mechanism", "side-spring", "base-spring"], default=None,
@@ -51,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
     opts = ImportOptions(
         force_col=args.force_col, force_unit=args.force_unit, disp_col=args.disp_col,
         disp_unit=args.disp_unit, contact_col=args.contact_col, time_col=args.time_col,
+        time_unit=args.time_unit,
         auto_sign=not args.keep_sign, rate_sps=args.rate,
     )
     path = import_file(

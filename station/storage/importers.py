@@ -220,14 +220,16 @@ def _matches(key: str, candidates: Sequence[str]) -> int:
     return score
 
 
-def _header_row(rows: list[list[str]], data_start: int, opts: ImportOptions) -> int | None:
-    """The nearest row above the data that names a force column (or the user's column)."""
+def _header_row(rows: list[list[str]], data_start: int, opts: ImportOptions,
+                decimal_comma: bool = False) -> int | None:
+    """The nearest row above the longest data block that names a force column (or the user's
+    column); rows of numbers in between (data above a glitch row) are passed over."""
     wanted = opts.force_col if opts.force_col and not opts.force_col.isdigit() else None
-    for i in range(data_start - 1, max(-1, data_start - 12), -1):
+    for i in range(data_start - 1, -1, -1):
         row = rows[i]
         cells = [c for c in row if c.strip()]
-        if len(cells) < 2 or _numeric_count(row, False) * 2 > len(cells) or any(" = " in c for c in cells):
-            continue  # a summary line (``MAX FORCE = 195.5,3.965``), not a column row
+        if len(cells) < 2 or _numeric_count(row, decimal_comma) * 2 > len(cells) or any(" = " in c for c in cells):
+            continue  # data above a glitch, or a summary line (``MAX FORCE = 195.5,3.965``)
         cols = [split_name(c) for c in row]
         if wanted is not None:
             if any(_is_named(c, wanted) for c in cols):
@@ -344,12 +346,16 @@ def _headerless(rows: list[list[str]], data_start: int, pre: dict[str, list[str]
 def _layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
             decimal_comma: bool) -> _Layout:
     notes: list[str] = []
-    header = _header_row(rows, data_start, opts)
+    header = _header_row(rows, data_start, opts, decimal_comma)
     pre = _preamble(rows, data_start if header is None else header)
     unit_cols: dict[int, int] = {}
     if header is None:
         cols, unit_cols, fmt = _headerless(rows, data_start, pre, opts, decimal_comma)
     else:
+        # The data start right under the column row: a glitch row inside the data (which can
+        # make a later block the longest) must not cut the rows above it off.
+        data_start = next(i for i in range(header + 1, data_start + 1)
+                          if _numeric_count(rows[i], decimal_comma) >= 2)
         units = _units_row(rows, header, data_start)
         cols = []
         for i, cell in enumerate(rows[header]):

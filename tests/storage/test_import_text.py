@@ -1,0 +1,109 @@
+"""The text-level rules of the importer: encodings, separators, numbers, clock times, and the
+table shapes that have no sample file of their own."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from station.errors import ImportFormatError
+from station.storage.import_strokes import split_strokes
+from station.storage.import_text import decode, parse_number, parse_time_s, sniff_delimiter
+from station.storage.importers import ImportOptions, parse_fd_csv
+
+
+@pytest.mark.parametrize("raw,encoding", [
+    ("Kraft [N],Weg [mm]\n".encode("utf-8-sig"), "utf-8-sig"),
+    ("Force (N)\tµm\n".encode("utf-16"), "utf-16"),
+    ("荷重,変位\n".encode("cp932"), "shift_jis"),
+    ("Prüfung µm °C\n".encode("cp1252"), "cp1252"),
+    (b"plain,ascii\n", "utf-8"),
+])
+def test_decode_picks_the_encoding(raw, encoding):
+    assert decode(raw, "f.csv")[1] == encoding
+
+
+def test_binary_files_are_refused():
+    with pytest.raises(ImportFormatError, match="binary"):
+        decode(b"\x89HDF\r\n\x1a\n\0\0\0\0\x01\x02", "run.h5")
+
+
+@pytest.mark.parametrize("lines,delim", [
+    (["a;b", "0,5;1,5", "1,0;2,0"], ";"),
+    (["a\tb", "0,5\t1,5", "1\t2"], "\t"),
+    (["a,b", "1,2", "3,4"], ","),
+    (["time  force  disp", "0.0  1.0  2.0", "0.1  1.1  2.1"], " "),
+])
+def test_sniff_delimiter(lines, delim):
+    assert sniff_delimiter(lines) == delim
+
+
+@pytest.mark.parametrize("cell,comma,value,unit", [
+    ("-1.25", False, -1.25, None), ("1,25", True, 1.25, None), ("1.234,5", True, 1234.5, None),
+    ('"1,234.5"', False, 1234.5, None), ("+3.00N", False, 3.0, "N"), ("12 gf", False, 12.0, "gf"),
+    ("1e-3", False, 1e-3, None), ("1 234,5", True, 1234.5, None),
+])
+def test_parse_number(cell, comma, value, unit):
+    assert parse_number(cell, comma) == (pytest.approx(value), unit)
+
+
+@pytest.mark.parametrize("cell", ["", "OK", "--", "10:30", "12/26/2024", "1.2.3"])
+def test_not_numbers(cell):
+    with pytest.raises(ValueError):
+        parse_number(cell)
+
+
+@pytest.mark.parametrize("cell,seconds", [
+    ("10:30:52 AM", 37852), ("12:00:01 AM", 1), ("01:02:03 PM", 46923), ("00:01:02.25", 62.25),
+    ("01:02.5", 62.5), ("2026/12/01 10:15:22.5", 36922.5), ("3,5", 3.5),
+])
+def test_parse_time(cell, seconds):
+    assert parse_time_s(cell, decimal_comma=True) == pytest.approx(seconds)
+    assert math.isnan(parse_time_s("soon"))
+
+
+def test_headerless_file_mapped_by_column_numbers(tmp_path):
+    src = tmp_path / "bare.txt"
+    rows = [f"{i * 0.01:.2f} {d:.2f} {2 * d:.3f}" for i, d in enumerate([0, 0, 1, 2, 3, 2, 1, 0, 0])]
+    src.write_text("\n".join(rows) + "\n")
+    with pytest.raises(ImportFormatError, match="column numbers"):
+        parse_fd_csv(src)
+    data = parse_fd_csv(src, ImportOptions(force_col="3", force_unit="N", disp_col="2", disp_unit="mm"))
+    assert data.force_n.max() == pytest.approx(6.0) and data.disp_mm.max() == pytest.approx(3.0)
+    assert data.delimiter == " " and data.cycles == 1
+
+
+def test_unreadable_rows_are_counted_or_refused(tmp_path):
+    src = tmp_path / "gaps.csv"
+    body = [f"{d},{d * 0.5}" for d in (0, 1, 2, 3, 2, 1, 0)]
+    src.write_text("Stroke (mm),Force (N)\n" + "\n".join(body[:3] + ["--,--"] + body[3:]) + "\n")
+    assert parse_fd_csv(src).skipped_rows == 1
+    bad = tmp_path / "bad.csv"
+    rows = [f"{d},{d * 0.5}" for d in range(3)] + ["x,y"] * 10
+    bad.write_text("Stroke (mm),Force (N)\n" + "\n".join(rows) + "\n")
+    with pytest.raises(ImportFormatError, match=r"line 5: 10 of 13 data rows"):
+        parse_fd_csv(bad)
+
+
+def test_mostly_positive_data_keeps_its_sign_and_keep_sign_is_honoured(tmp_path):
+    src = tmp_path / "neg.csv"
+    src.write_text("Extension (mm),Load (N)\n" + "\n".join(f"{-d},{-d}" for d in (0, 1, 2, 1, 0)) + "\n")
+    flipped = parse_fd_csv(src)
+    assert flipped.sign == {"force": "flipped", "displacement": "flipped"} and flipped.force_n.max() == 2
+    kept = parse_fd_csv(src, ImportOptions(auto_sign=False))
+    assert kept.sign["force"] == "as in file" and kept.force_n.min() == -2
+
+
+def test_split_slow_quantised_stroke_has_no_rests_inside():
+    """A slow stand: 0.005 mm counts, often the same count several samples running."""
+    rng = np.random.default_rng(0)
+    up = np.cumsum(rng.choice([0, 0.005, 0.005, 0.01], 1200))
+    up = up[up <= 3.975]
+    d = np.round(np.concatenate([np.zeros(17), up, np.full(25, 3.975), up[::-1], [-0.01, -0.025]]) / 0.005) * 0.005
+    split = split_strokes(d)
+    changes = [(int(i), int(split.direction[i])) for i in np.flatnonzero(np.diff(split.direction)) + 1]
+    assert split.cycles == 1 and [c[1] for c in changes] == [1, -1, 0]
+    top = np.flatnonzero(d == d.max())
+    assert changes[1][0] == (top[0] + top[-1] + 1) // 2
