@@ -14,6 +14,7 @@ from typing import Iterable
 from textual import work
 from textual.app import App, SystemCommand
 from textual.binding import Binding
+from textual.reactive import reactive
 from textual.worker import Worker, WorkerState
 
 from station.errors import StationError
@@ -33,6 +34,11 @@ from station.workflow.plan import BatchPlan
 
 class StationApp(App[None]):
     """The station. ``bench`` is created by the caller and opened when the app mounts."""
+
+    rig_text: reactive[str] = reactive("Rig: not connected")
+    """The status line under the navigation bar (every screen's RigStatus watches it)."""
+    rig_state: reactive[str] = reactive("")
+    """"connected", "lost" or "" (connecting / never connected); screens may watch it."""
 
     TITLE = "Shape-Haptics Station"
     CSS_PATH = "app.tcss"
@@ -87,8 +93,8 @@ class StationApp(App[None]):
     def _watch_rig(self) -> None:
         """Say so on every screen when the rig stops answering (cable pulled, reset)."""
         lost = self.bench.lost_reason
-        if lost and getattr(self, "_rig_cls", "") == "-connected":
-            self.set_rig_text("Rig: connection lost · reconnect it on the Rig screen (1)", "-lost")
+        if lost and self.rig_state == "connected":
+            self.set_rig_text("Rig: connection lost · reconnect it on the Rig screen (1)", "lost")
             self.notify(
                 f"{lost}. Everything recorded so far is stored. Plug the rig back in, then "
                 "press Enter on its port on the Rig screen (1).",
@@ -106,38 +112,19 @@ class StationApp(App[None]):
         try:
             identity = self.bench.connect(port)
         except StationError:
-            self.call_from_thread(self.set_rig_text, "Rig: not connected", "-lost")
+            self.call_from_thread(self.set_rig_text, "Rig: not connected", "lost")
             self.call_from_thread(self.switch_mode, "rig")
             raise
         self.call_from_thread(self.rig_connected, identity)
 
     def rig_connected(self, identity: str) -> None:
-        self.set_rig_text(f"Rig: {self.bench.port_label} · {identity}", "-connected")
+        self.set_rig_text(f"Rig: {self.bench.port_label} · {identity}", "connected")
         self.notify(f"Connected: {identity}", title="Rig")
-        for screen in self._all_screens():
-            hook = getattr(screen, "rig_changed", None)
-            if hook:
-                hook()
 
-    def set_rig_text(self, text: str, cls: str) -> None:
-        from station.ui.widgets.status import RigStatus
-
-        self._rig_text, self._rig_cls = text, cls
-        for status in self.screen.query(RigStatus):
-            self._apply_rig_status(status)
-
-    def _apply_rig_status(self, status) -> None:
-        status.text = getattr(self, "_rig_text", "Rig: not connected")
-        status.set_class(getattr(self, "_rig_cls", "") == "-connected", "-connected")
-        status.set_class(getattr(self, "_rig_cls", "") == "-lost", "-lost")
-
-    def _all_screens(self):
-        for mode in self.MODES:
-            try:
-                stack = self._screen_stacks.get(mode) or []
-            except AttributeError:
-                stack = []
-            yield from stack
+    def set_rig_text(self, text: str, state: str) -> None:
+        """Update the status line every screen shows (``state``: connected, lost or "")."""
+        self.rig_text = text
+        self.rig_state = state
 
     # -- errors -------------------------------------------------------------------------------
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:

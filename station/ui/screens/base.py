@@ -25,8 +25,7 @@ class StationScreen(Screen):
         yield from ()
 
     def on_screen_resume(self) -> None:
-        for status in self.query(RigStatus):
-            self.app._apply_rig_status(status)
+        """Screens override this to refresh when shown again (call super)."""
 
     @property
     def bench(self):

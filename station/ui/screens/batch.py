@@ -66,6 +66,7 @@ class BatchScreen(PlanActions, StationScreen):
                 yield FDPlot(id="plot")
 
     def on_mount(self) -> None:
+        self.watch(self.app, "rig_state", lambda _: self.rig_changed(), init=False)
         self.refresh_view()
         self.set_interval(0.25, self._poll_trace)
 

@@ -36,6 +36,7 @@ class RigScreen(StationScreen):
                 yield Static("", id="calibration", classes="hint")
 
     def on_mount(self) -> None:
+        self.watch(self.app, "rig_state", lambda _: self.rig_changed())
         self.action_scan()
         self.set_interval(0.25, self.update_readouts)
         self.update_readouts()

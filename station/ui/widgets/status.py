@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from textual.reactive import reactive
 from textual.widgets import Static
 
 
 class RigStatus(Static):
-    """'Rig: <port> <firmware>' or 'Rig: not connected', refreshed by the app."""
+    """Follows the app's ``rig_text`` and ``rig_state`` (connected: green, lost: red)."""
 
     DEFAULT_CSS = """
     RigStatus { height: 1; width: 1fr; color: $text-muted; padding: 0 1; }
@@ -15,7 +14,13 @@ class RigStatus(Static):
     RigStatus.-lost { color: $error; }
     """
 
-    text: reactive[str] = reactive("Rig: not connected")
+    def on_mount(self) -> None:
+        self.watch(self.app, "rig_text", self._text)
+        self.watch(self.app, "rig_state", self._state)
 
-    def render(self) -> str:
-        return self.text
+    def _text(self, text: str) -> None:
+        self.update(text)
+
+    def _state(self, state: str) -> None:
+        self.set_class(state == "connected", "-connected")
+        self.set_class(state == "lost", "-lost")
