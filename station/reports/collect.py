@@ -398,6 +398,13 @@ def collect_batch(
             skipped.append(f"{name}: not analysed ({exc})")
             continue
         notes = tuple(_run_flags(r, lab) for r, lab in zip(members, labels))
+        if mech is not None:
+            ref = _mech_key(mech)
+            odd = [lab for r, lab in zip(members, labels)
+                   if getattr(r, "mechanism", None) is not None and _mech_key(r.mechanism) != ref]
+            if odd:
+                notes += (f"cut(s) {', '.join(odd)} were recorded with a different mechanism than cut "
+                          f"{labels[0]}; all are compared with cut {labels[0]}'s",)
         profiles.append(replace(summary, flags=tuple(n for n in notes if n) + summary.flags))
         mechanisms[name] = mech
         profile_runs[name] = tuple(members)
@@ -439,6 +446,15 @@ def collect_batch(
            + (f" of {table.date}" if getattr(table, "date", None) else "")
            + (f" ({table.notes})" if getattr(table, "notes", "") else "")),
     )
+
+
+def _mech_key(mech: Any) -> str:
+    import json
+
+    try:
+        return json.dumps(mech.to_dict(), sort_keys=True, default=str)
+    except (AttributeError, TypeError, ValueError):
+        return repr(mech)
 
 
 def _run_flags(run: Any, label: str) -> str:
