@@ -161,9 +161,9 @@ def _numeric_count(row: Sequence[str], decimal_comma: bool) -> int:
 
 
 def _data_start(rows: list[list[str]], decimal_comma: bool) -> int:
-    """First row of the longest block of rows with at least two numbers (the data); within it
-    the first row with the block's usual cell count, so a date row of six numbers that
-    precedes the samples is not taken for one."""
+    """First row of the longest block of rows with at least two numbers (the data), less up
+    to two leading rows shaped unlike the rows after them (an interval line and a date row of
+    six numbers before a gauge's samples)."""
     best = (0, -1)
     start = None
     for i, row in enumerate(rows + [[]]):
@@ -178,8 +178,10 @@ def _data_start(rows: list[list[str]], decimal_comma: bool) -> int:
     if length < 1:
         raise ImportFormatError("no rows of numbers (force and displacement samples) found")
     widths = [len([c for c in row if c.strip()]) for row in rows[first:first + length]]
-    usual = max(set(widths), key=widths.count)
-    return first + widths.index(usual)
+    skip = 0
+    while skip < min(2, length - 2) and widths[skip] != widths[skip + 1]:
+        skip += 1
+    return first + skip
 
 
 def split_name(cell: str) -> Column:
@@ -438,16 +440,28 @@ def _scale(unit: str | None, table: dict[str, float], what: str, option: str) ->
     return table[key]
 
 
-def _contact(cell: str) -> int:
+def _contact(cell: str) -> float:
+    """A contact cell as 1.0 / 0.0 (words) or its number (a level, thresholded later)."""
     text = cell.strip().strip('"').strip().lower()
     if text in CONTACT_ON:
-        return 1
+        return 1.0
     if text in CONTACT_OFF:
-        return 0
+        return 0.0
     try:
-        return int(float(text.replace(",", ".")) != 0)
+        return float(text.replace(",", "."))
     except ValueError:
         raise ImportFormatError(f"contact value {cell.strip()!r} is not 0/1, ON/OFF or true/false") from None
+
+
+def _contact_states(levels: np.ndarray, notes: list[str]) -> np.ndarray:
+    """0/1 per sample: as written when the column holds only 0 and 1, else a voltage-like
+    level cut halfway between its lowest and highest value."""
+    if np.all((levels == 0) | (levels == 1)):
+        return levels.astype("u1")
+    lo, hi = float(levels.min()), float(levels.max())
+    cut = (lo + hi) / 2
+    notes.append(f"contact column holds levels {lo:g}..{hi:g}: closed above {cut:g}")
+    return (levels > cut).astype("u1")
 
 
 def _mostly_negative(values: np.ndarray) -> bool:
@@ -581,11 +595,18 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
             sign["force"] = "flipped"
             notes.append("force sign flipped (compression negative in the file)")
         if _mostly_negative(disp_mm - disp_mm[0]):
-            disp_mm = -disp_mm
             sign["displacement"] = "flipped"
-            notes.append("displacement sign flipped (pressing negative in the file)")
+            if abs(disp_mm[0]) <= 0.05 * float(np.ptp(disp_mm)):
+                disp_mm = -disp_mm
+                notes.append("displacement sign flipped (pressing negative in the file)")
+            else:  # an absolute position that falls while pressing: travel from the start
+                start_mm = float(disp_mm[0])
+                disp_mm = start_mm - disp_mm
+                notes.append(f"displacement flipped and measured from the first sample "
+                             f"({start_mm:g} mm in the file; it falls while pressing)")
     time_s = _times(np.asarray(times), lay.time, pre, opts, notes)
     split = split_strokes(disp_mm)
+    contact_states = _contact_states(np.asarray(contact, dtype=float), notes) if ci is not None else None
 
     def described(col: Column | None, unit: str | None, seen: set[str] | None = None) -> dict | None:
         if col is None:
@@ -601,7 +622,7 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
     }
     return ImportedData(
         time_s=time_s, force_n=force_n, disp_mm=disp_mm,
-        contact=np.asarray(contact, dtype="u1") if ci is not None else None,
+        contact=contact_states,
         direction=split.direction, stroke=split.stroke, cycles=split.cycles,
         source_format=lay.fmt,
         header_lines=tuple(lines[:line_nos[lay.header] if lay.header is not None
@@ -615,6 +636,10 @@ def _times(times: np.ndarray, col: Column | None, pre: dict[str, list[str]],
            opts: ImportOptions, notes: list[str]) -> np.ndarray:
     """Time from the file's column when it is readable and never runs backwards; otherwise the
     row number at the file's stated rate (or ``opts.rate_sps``)."""
+    if col is not None and times.size and np.all(np.isfinite(times)):
+        back = np.diff(times) < -43200  # a clock time passing midnight
+        if back.any():
+            times = times + 86400.0 * np.concatenate(([0], np.cumsum(back)))
     if col is not None and times.size and np.all(np.isfinite(times)) and np.all(np.diff(times) >= 0):
         even = _even_times(times)
         if even is not None:

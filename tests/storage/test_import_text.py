@@ -107,3 +107,18 @@ def test_split_slow_quantised_stroke_has_no_rests_inside():
     assert split.cycles == 1 and [c[1] for c in changes] == [1, -1, 0]
     top = np.flatnonzero(d == d.max())
     assert changes[1][0] == (top[0] + top[-1] + 1) // 2
+
+
+def test_contact_as_a_voltage_level_and_as_words(tmp_path):
+    d = [0, 1, 2, 3, 4, 3, 2, 1, 0]
+    volts = ["0.02", "0.01", "4.98", "5.01", "4.99", "5.00", "4.97", "0.03", "0.00"]
+    src = tmp_path / "volts.csv"
+    src.write_text("Travel (mm),Force (N),Switch (V)\n" + "\n".join(
+        f"{x},{x * 0.4},{v}" for x, v in zip(d, volts)) + "\n")
+    data = parse_fd_csv(src)
+    assert data.contact.tolist() == [0, 0, 1, 1, 1, 1, 1, 0, 0]
+    assert any("closed above" in n for n in data.notes)
+    words = tmp_path / "words.csv"
+    words.write_text("Travel (mm);Force (N);Contact\n" + "\n".join(
+        f"{x};{x * 0.4};{'true' if c else 'false'}" for x, c in zip(d, data.contact)) + "\n")
+    assert parse_fd_csv(words).contact.tolist() == data.contact.tolist()
