@@ -24,6 +24,8 @@ class Series:
     label: str
     color: str = "cyan"
     marker: str = "braille"
+    lines: bool = True
+    """Join the points (measured curves); False draws the points alone (the estimate's grid)."""
 
 
 #: most points drawn per series: plotext's cost grows with the point count, a terminal's
@@ -71,7 +73,8 @@ def render_fd(
         for i, (x, y) in enumerate(chunks):
             marker = plt.marker(s.marker, pixel=plt.pixel(foreground=s.color))
             sig = fig.signal(x, y, marker=marker)
-            sig.lines()
+            if s.lines:
+                sig.lines()
             if s.label and i == 0:
                 sig.label(s.label)
             fig.draw(sig)

@@ -43,6 +43,6 @@ def trace_series(trace, estimate=None) -> list[Series]:
 def estimate_series(estimate) -> list[Series]:
     d = np.asarray(estimate.d_mm)
     return [
-        Series(d, np.asarray(estimate.forward_n), "", ESTIMATE_COLORS[0], "dot"),
-        Series(d, np.asarray(estimate.reverse_n), "", ESTIMATE_COLORS[1], "dot"),
+        Series(d, np.asarray(estimate.forward_n), "", ESTIMATE_COLORS[0], "dot", lines=False),
+        Series(d, np.asarray(estimate.reverse_n), "", ESTIMATE_COLORS[1], "dot", lines=False),
     ]
