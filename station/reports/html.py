@@ -317,12 +317,33 @@ def hysteresis_table(p: ProfileSummary, n: Figures) -> str:
                                    "ranges, measured and estimated (see Methods)."))
 
 
+def describe_mechanism(m: Any) -> str:
+    """The estimator's parameters in one line: sides, springs and factors, travel, kerf."""
+    sides = getattr(m, "sides", "single")
+    if sides == "double":
+        sides = "double-sided, symmetric" if getattr(m, "symmetric", False) else "double-sided"
+    else:
+        sides = "single-sided"
+    parts = [sides, f"side spring T {m.side_thickness_mm:g} mm (factor {m.side_factor:g})"]
+    if getattr(m, "base_spring", True):
+        parts.append(f"base spring W {m.base_width_mm:g} × T {m.base_thickness_mm:g} mm (factor "
+                     f"{m.base_factor:g}, preload {m.base_preload_mm:g} mm)")
+    else:
+        parts.append("no base spring")
+    parts.append(f"travel {m.travel_mm:g} mm")
+    if getattr(m, "kerf_mm", 0.0):
+        parts.append(f"kerf {m.kerf_mm:g} mm")
+    return ", ".join(parts)
+
+
 def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg: str,
                     overlay_svg: str, n: Figures) -> str:
     est = p.estimate
     meta = f"{p.n_cuts} cut(s)."
     if getattr(est, "name", None):
-        meta += f" Mechanism: {esc(est.name)}."
+        meta += f" Mechanism: {esc(est.name)}"
+        mech = getattr(est, "mechanism", None)
+        meta += f" ({esc(describe_mechanism(mech))})." if mech is not None else "."
     if p.limits is not None:
         L = p.limits
         ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
