@@ -290,3 +290,17 @@ async def _test_characterize_a_side_spring(tmp_path):
     factors = [f.factor for f in screen.fits]
     assert all(0.5 < f < 0.65 for f in factors), factors  # true factors drawn around 0.57
     assert len(list((tmp_path / "runs" / "springs-side-T1.2").glob("*.h5"))) == 3
+
+
+def test_o_keeps_one_profile(tmp_path, quick_pilot):
+    asyncio.run(_test_o_keeps_one_profile(tmp_path))
+
+
+async def _test_o_keeps_one_profile(tmp_path):
+    bench = Bench(tmp_path / "runs", port_lister=lambda: [])
+    app = StationApp(bench, plan=demo_plan(name="seven"), start="batch", connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert "o keeps profile A alone" in str(app.screen.query_one("#prompt").render())
+        await pilot.press("o")
+        assert [p.label for p in app.plan.profiles] == ["A"]
+        assert len(app.plan.steps()) == 3

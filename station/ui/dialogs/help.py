@@ -24,7 +24,7 @@ HELP = """\
 4. When every cut is done, **Enter** writes the report (screen 7 shows where).
 
 Before starting: `e` sets cuts × cycles, `a` adds a profile (a file or a generator),
-`d` drops the last one, `s` saves the plan (TOML), `l` loads one.
+`d` drops the last one, `o` keeps only the first, `s` saves the plan (TOML), `l` loads one.
 
 A batch interrupted by a crash or a pulled cable resumes where it stopped: open the
 station again and press `u` on the Batch screen.

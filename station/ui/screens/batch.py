@@ -43,6 +43,7 @@ class BatchScreen(PlanActions, StationScreen):
         Binding("e", "edit", "Cuts×cycles"),
         Binding("a", "add", "Add profile", show=False),
         Binding("d", "drop", "Drop last", show=False),
+        Binding("o", "only", "Only the first profile", show=False),
         Binding("u", "resume", "Resume"),
     ]
 
@@ -106,6 +107,8 @@ class BatchScreen(PlanActions, StationScreen):
                 others = self._resumable()
                 if others:
                     text += f"\n(Batch {others[0].name} was interrupted: u resumes it.)"
+                elif len(plan.profiles) > 1:
+                    text += f"\n(o keeps profile {spec.label} alone; e sets cuts × cycles.)"
                 prompt.update(text)
             progress.update(total=len(plan.steps()), progress=0)
             return
@@ -166,7 +169,7 @@ class BatchScreen(PlanActions, StationScreen):
             return runner is not None and runner.phase is Phase.REVIEW and not self._busy
         if action == "stop":
             return self._busy
-        if action in ("load", "edit", "add", "drop"):
+        if action in ("load", "edit", "add", "drop", "only"):
             return runner is None
         if action == "save":
             return not self._busy

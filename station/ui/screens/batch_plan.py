@@ -149,3 +149,12 @@ class PlanActions:
         self.app.plan = plan.with_changes(profiles=plan.profiles[:-1])
         self.refresh_view()
         self.notify(f"Removed profile {plan.profiles[-1].title}.")
+
+    def action_only(self) -> None:
+        """Keep only the first profile: a quick one-profile batch (three cuts by default)."""
+        plan = self.app.plan
+        if self.runner is not None or plan is None or len(plan.profiles) < 2:
+            return
+        self.app.plan = plan.with_changes(profiles=plan.profiles[:1])
+        self.refresh_view()
+        self.notify(f"The batch is now profile {plan.profiles[0].title} alone.")
