@@ -317,17 +317,22 @@ def hysteresis_table(p: ProfileSummary, n: Figures) -> str:
                                    "ranges, measured and estimated (see Methods)."))
 
 
-def describe_mechanism(m: Any) -> str:
-    """The estimator's parameters in one line: sides, springs and factors, travel, kerf."""
+def describe_mechanism(m: Any, est: Any = None) -> str:
+    """The estimator's parameters in one line: sides, springs and the coefficients the estimate
+    used (which a lab spring table may have set), travel, kerf."""
     sides = getattr(m, "sides", "single")
     if sides == "double":
         sides = "double-sided, symmetric" if getattr(m, "symmetric", False) else "double-sided"
     else:
         sides = "single-sided"
-    parts = [sides, f"side spring T {m.side_thickness_mm:g} mm (factor {m.side_factor:g})"]
+    k_side = getattr(est, "k_side_n_per_mm", None)
+    k_base = getattr(est, "k_base_n_per_mm", None)
+    side_k = f"k {k_side:.4f} N/mm" if k_side is not None else f"factor {m.side_factor:g}"
+    base_k = f"k {k_base:.4f} N/mm" if k_base is not None else f"factor {m.base_factor:g}"
+    parts = [sides, f"side spring T {m.side_thickness_mm:g} mm ({side_k})"]
     if getattr(m, "base_spring", True):
-        parts.append(f"base spring W {m.base_width_mm:g} × T {m.base_thickness_mm:g} mm (factor "
-                     f"{m.base_factor:g}, preload {m.base_preload_mm:g} mm)")
+        parts.append(f"base spring W {m.base_width_mm:g} × T {m.base_thickness_mm:g} mm ({base_k}, "
+                     f"preload {m.base_preload_mm:g} mm)")
     else:
         parts.append("no base spring")
     parts.append(f"travel {m.travel_mm:g} mm")
@@ -343,7 +348,7 @@ def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg:
     if getattr(est, "name", None):
         meta += f" Mechanism: {esc(est.name)}"
         mech = getattr(est, "mechanism", None)
-        meta += f" ({esc(describe_mechanism(mech))})." if mech is not None else "."
+        meta += f" ({esc(describe_mechanism(mech, est))})." if mech is not None else "."
     if p.limits is not None:
         L = p.limits
         ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
