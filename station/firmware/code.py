@@ -341,28 +341,50 @@ class Rig:
             self.poll(0.05)
 
 
+def report_crash(port, exc):
+    # Used before a Rig exists (its set-up failed), so there is no rate limit: callers sleep.
+    try:
+        port.write(wire.pack_text(wire.T_ERROR, wire.encode_fields(
+            [("code", "crash"), ("msg", type(exc).__name__ + ": " + str(exc))])))
+    except Exception:  # the port itself may be the problem; keep trying later
+        pass
+
+
 def main():
     port = usb_cdc.data
     if port is None:
         print("station-rig: the usb_cdc data channel is off; copy boot.py to CIRCUITPY and reset")
         while True:
             time.sleep(1)
-    rig = Rig(port)
-    rig.boot_notice()
+    rig = None
+    # The firmware reports and carries on; it never dies silently. Even the set-up is retried,
+    # and a stream goes on after an unexpected exception (its seq stays continuous).
     while True:
         try:
+            if rig is None:
+                rig = Rig(port)
+                rig.boot_notice()
             rig.step()
         except MemoryError:
             gc.collect()
-            rig.error("memory", "out of memory; collected", None)
-        except Exception as exc:  # the firmware reports and carries on; it never dies silently
-            rig.streaming = False
             try:
-                rig.error("crash", type(exc).__name__ + ": " + str(exc), None)
+                if rig is not None:
+                    rig.error("memory", "out of memory; collected", None)
+            except MemoryError:
+                pass
+        except Exception as exc:
+            if rig is None:
+                report_crash(port, exc)
+            else:
+                try:
+                    rig.error("crash", type(exc).__name__ + ": " + str(exc), None)
+                except Exception:
+                    pass
+            try:
+                print("station-rig error:", repr(exc))
             except Exception:
                 pass
-            print("station-rig error:", repr(exc))
-            time.sleep(0.1)
+            time.sleep(0.1 if rig is not None else 1)
 
 
 main()
