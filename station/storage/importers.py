@@ -63,6 +63,7 @@ _NOT_A_SIGNAL = ("judge", "peak", "max", "min", "unit", "判定", "ratio", "spee
                  "stress", "strain", "energy", "work")
 
 _UNIT_IN_NAME = re.compile(r"^(?P<name>.*?)\s*[\(\[](?P<unit>[^\)\]]*)[\)\]]\s*$")
+_UNIT_AFTER = re.compile(r"^(?P<name>.+?)\s*(?:/|,|\s+in\s+)\s*(?P<unit>[^\s/,]+)\s*$", re.IGNORECASE)
 _RUN_PREFIX = re.compile(r"^(?P<run>latest|run\s*\d+|data\s*set\s*\d+|set\s*\d+|trial\s*\d+)\s*[:|]\s*",
                          re.IGNORECASE)
 _PREAMBLE_KV = re.compile(r"^\s*(?P<key>[^=:]+?)\s*[=:]\s*(?P<value>.*)$")
@@ -196,6 +197,10 @@ def split_name(cell: str) -> Column:
     match = _UNIT_IN_NAME.match(text)
     if match and match["name"].strip():
         text, unit = match["name"], match["unit"].strip() or None
+    if unit is None:
+        match = _UNIT_AFTER.match(text)
+        if match and known_unit(match["unit"]) is not None:  # Kraft/N, "Force, N", Force in N
+            text, unit = match["name"], match["unit"]
     key = re.sub(r"\s+", " ", text.strip().lower())
     if unit is None and "_" in key:
         tail = key.rsplit("_", 1)[1]
@@ -204,22 +209,27 @@ def split_name(cell: str) -> Column:
     return Column(0, cell.strip().strip('"').strip(), key, unit, run)
 
 
-def _matches(key: str, candidates: Sequence[str]) -> int:
-    """How well a column key matches a list of names: 3 exact, 2 prefix, 1 a word of it, 0."""
+def _matches(key: str, candidates: Sequence[str]) -> tuple[int, int]:
+    """How well a column key matches a list of names, as (tier, -rank): tier 3 exact, 2 a
+    prefix, 1 a word of it, 0 none; among equal tiers the name earlier in the list wins
+    (``Displacement`` over ``Position`` in an Imada export that has both)."""
     if any(bad in key for bad in _NOT_A_SIGNAL):
-        return 0
+        return (0, 0)
     words = re.split(r"[\s_\-./]+", key)
-    score = 0
-    for cand in candidates:
+    best = (0, 0)
+    for rank, cand in enumerate(candidates):
         if key == cand or key.replace("_", " ") == cand:
-            return 3
-        if len(cand) > 2 and key.startswith(cand) and not key[len(cand):len(cand) + 1].isalpha():
-            score = max(score, 2)
+            tier = 3
+        elif len(cand) > 2 and key.startswith(cand) and not key[len(cand):len(cand) + 1].isalpha():
+            tier = 2
         elif len(cand) > 2 and cand in words:
-            score = max(score, 1)
+            tier = 1
         elif len(cand) <= 2 and not cand.isascii() and cand in key:
-            score = max(score, 1)
-    return score
+            tier = 1
+        else:
+            continue
+        best = max(best, (tier, -rank))
+    return best
 
 
 def _header_row(rows: list[list[str]], data_start: int, opts: ImportOptions,
@@ -236,7 +246,7 @@ def _header_row(rows: list[list[str]], data_start: int, opts: ImportOptions,
         if wanted is not None:
             if any(_is_named(c, wanted) for c in cols):
                 return i
-        elif any(_matches(c.key, FORCE_NAMES) for c in cols):
+        elif any(_matches(c.key, FORCE_NAMES)[0] for c in cols):
             return i
     return None
 
@@ -256,9 +266,10 @@ def _units_row(rows: list[list[str]], header: int, data_start: int) -> list[str]
 
 
 def _pick(cols: Sequence[Column], wanted: str | None, candidates: Sequence[str],
-          taken: set[int]) -> tuple[Column | None, list[Column]]:
-    """The column the user named, or the best match by name; also the other columns that
-    match as well (other runs of the same quantity)."""
+          taken: set[int], usable: set[int] | None = None) -> tuple[Column | None, list[Column]]:
+    """The column the user named, or the best match by name (a column whose first data cell
+    can be read beats one whose cannot, e.g. Imada's ``Position`` full of ``--``); also the
+    other columns that match as well (other runs of the same quantity)."""
     if wanted is not None:
         for col in cols:
             if _is_named(col, wanted):
@@ -269,11 +280,13 @@ def _pick(cols: Sequence[Column], wanted: str | None, candidates: Sequence[str],
                 return cols[n - 1], []
         names = ", ".join(c.name for c in cols if c.name) or "none"
         raise ImportFormatError(f"no column {wanted!r} in the file (columns: {names})")
-    scored = [(_matches(c.key, candidates), c) for c in cols if c.index not in taken]
-    top = max((s for s, _ in scored), default=0)
-    if top == 0:
+    scored = [((usable is None or c.index in usable, *_matches(c.key, candidates)), c)
+              for c in cols if c.index not in taken]
+    scored = [(score, c) for score, c in scored if score[1] > 0]
+    if not scored:
         return None, []
-    best = [c for s, c in scored if s == top]
+    top = max(score for score, _ in scored)
+    best = [c for score, c in scored if score == top]
     return best[0], best[1:]
 
 
@@ -371,8 +384,12 @@ def _layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
                 unit_cols[i] = i + 1
         fmt = _guess_format(cols, pre, units is not None)
 
+    first = rows[data_start]
+    numeric = {i for i, cell in enumerate(first) if is_number(cell, decimal_comma)}
+    timed = {i for i, cell in enumerate(first) if not math.isnan(parse_time_s(cell, decimal_comma))}
     taken: set[int] = set()
-    force, others = _pick(cols, opts.force_col, FORCE_NAMES if header is not None else ("force",), taken)
+    force, others = _pick(cols, opts.force_col, FORCE_NAMES if header is not None else ("force",),
+                          taken, numeric)
     if force is None:
         names = ", ".join(c.name for c in cols if c.name)
         raise ImportFormatError(f"cannot find the force column; give --force-col (columns: {names})")
@@ -381,14 +398,15 @@ def _layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
         runs = [c.run or c.name for c in [force, *others]]
         notes.append(f"several force columns ({', '.join(runs)}): read {force.name!r}; "
                      f"give --force-col for another")
-    disp, _ = _pick(cols, opts.disp_col, DISP_NAMES if header is not None else ("displacement",), taken)
+    disp, _ = _pick(cols, opts.disp_col, DISP_NAMES if header is not None else ("displacement",),
+                    taken, numeric)
     time_col, _ = _pick(cols, opts.time_col, TIME_NAMES if header is not None else ("time",),
-                        taken | ({disp.index} if disp else set()))
+                        taken | ({disp.index} if disp else set()), timed)
     if force.run and disp is not None and disp.run != force.run:
-        same = [c for c in cols if c.run == force.run and _matches(c.key, DISP_NAMES)]
+        same = [c for c in cols if c.run == force.run and _matches(c.key, DISP_NAMES)[0]]
         disp = same[0] if same and opts.disp_col is None else disp
     if force.run and time_col is not None and time_col.run != force.run and opts.time_col is None:
-        same = [c for c in cols if c.run == force.run and _matches(c.key, TIME_NAMES)]
+        same = [c for c in cols if c.run == force.run and _matches(c.key, TIME_NAMES)[0]]
         time_col = same[0] if same else time_col
     if disp is None:
         names = ", ".join(c.name for c in cols if c.name)
@@ -531,9 +549,14 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
     try:
         f_scale = _scale(f_unit, FORCE_UNITS_N, "force", "--force-unit") if f_unit else None
         d_scale = _scale(d_unit, DISP_UNITS_MM, "displacement", "--disp-unit") if d_unit else None
-        t_scale = _scale(t_unit, TIME_UNITS_S, "time", "--time-unit") if t_unit else 1.0
     except ImportFormatError as exc:
         raise ImportFormatError(f"{path.name}: {exc}") from None
+    t_scale = 1.0
+    if t_unit and unit_key(t_unit) in TIME_UNITS_S:
+        t_scale = TIME_UNITS_S[unit_key(t_unit)]
+    elif t_unit and opts.time_unit is None:
+        # Time only orders the samples; an unknown unit must not stop an FD import.
+        notes.append(f"time unit {t_unit!r} not understood: clock times and numbers read as s")
     if lay.time is not None and t_unit is None and lay.time.key.endswith("ms"):
         t_scale = 1e-3
     fi, di = lay.force.index, lay.disp.index

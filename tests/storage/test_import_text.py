@@ -122,3 +122,25 @@ def test_contact_as_a_voltage_level_and_as_words(tmp_path):
     words.write_text("Travel (mm);Force (N);Contact\n" + "\n".join(
         f"{x};{x * 0.4};{'true' if c else 'false'}" for x, c in zip(d, data.contact)) + "\n")
     assert parse_fd_csv(words).contact.tolist() == data.contact.tolist()
+
+
+@pytest.mark.parametrize("cell,key,unit", [
+    ("Kraft/N", "kraft", "N"), ('Force, N', "force", "N"), ("Position in mm", "position", "mm"),
+    ("Load [lbF]", "load", "lbF"), ("Latest: Force (N)", "force", "N"), ("force_gf", "force", "gf"),
+    ("Load/Unload", "load/unload", None),
+])
+def test_column_names_and_units(cell, key, unit):
+    from station.storage.importers import split_name
+
+    col = split_name(cell)
+    assert (col.key, col.unit) == (key, unit)
+
+
+def test_unreadable_placeholder_column_loses_to_the_real_one(tmp_path):
+    src = tmp_path / "imada.csv"
+    rows = [f"{i + 1},{d * 10:.1f},gf,{d:.3f},mm,OK,--,10:00:0{i} AM" for i, d in enumerate([0, 1, 2, 1, 0])]
+    src.write_text("No.,Force,Unit,Displacement,Unit,Judge,Position,Time (hh:mm:ss)\n" + "\n".join(rows) + "\n")
+    data = parse_fd_csv(src)
+    assert data.columns["displacement"]["column"] == "Displacement"
+    assert data.time_s[-1] == pytest.approx(4.0)
+    assert any("time unit" in n for n in data.notes)
