@@ -98,7 +98,8 @@ def build_report(
             table_path = write_spring_table(data, out / "spring_table.json")
         except StationError as exc:
             data = _with_skip(data, f"spring table not written ({exc})")
-        page = render_html(data, table_file=table_path.name if table_path else None)
+        with figures.quiet_glyphs():
+            page = render_html(data, table_file=table_path.name if table_path else None)
         html_path = out / REPORT_NAME
         tmp = html_path.with_name(html_path.name + ".tmp")
         tmp.write_text(page, encoding="utf-8")
@@ -107,7 +108,8 @@ def build_report(
         if pdf:
             from station.reports.pdf import write_pdf
 
-            pdf_path = write_pdf(data, out / "report.pdf")
+            with figures.quiet_glyphs():
+                pdf_path = write_pdf(data, out / "report.pdf")
     except OSError as exc:
         raise ReportError(f"cannot write the report into {out}: {exc.strerror or exc}") from exc
     return ReportFiles(html_path, tuple(csvs), pdf_path, table_path, data)

@@ -7,9 +7,11 @@ is passed through :func:`label`, which keeps matplotlib from reading it as matht
 
 from __future__ import annotations
 
+import contextlib
 import io
 import re
-from typing import Sequence
+import warnings
+from typing import Iterator, Sequence
 
 import matplotlib
 
@@ -53,6 +55,17 @@ RC = {
     "svg.hashsalt": "station",
 }
 matplotlib.rcParams.update(RC)
+
+
+@contextlib.contextmanager
+def quiet_glyphs() -> Iterator[None]:
+    """Silence matplotlib's "Glyph ... missing from font" warnings while drawing a report.
+
+    Sample names in scripts DejaVu Sans lacks (CJK, say) still show in the HTML, whose SVG
+    text the browser draws with its own fonts; only the PDF shows boxes for them."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"Glyph .* missing from", category=UserWarning)
+        yield
 
 
 def label(text: object) -> str:

@@ -172,3 +172,15 @@ def test_batches_without_estimates_or_without_profiles(tmp_path):
     res = build_report(runs / "springs_only", tmp_path / "o2")
     assert res.data.summary.profiles == () and len(res.data.springs) == 1
     assert "Side springs" in res.html.read_text()
+
+
+def test_non_latin_sample_names_without_font_warnings(tmp_path):
+    import warnings
+
+    runs = tmp_path / "runs"
+    mechanism_batch(runs, batch="jp", samples=("試料A",))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = build_report(runs / "jp", tmp_path / "out", pdf=True)
+    assert not [w for w in caught if "Glyph" in str(w.message)]
+    assert "試料A" in res.html.read_text(encoding="utf-8")
