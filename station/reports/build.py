@@ -33,6 +33,8 @@ class ReportFiles:
 
 def _prepare_out(out_dir: Path, batch_dir: Path) -> Path:
     out = Path(out_dir)
+    if out.resolve() == batch_dir.resolve():
+        raise ReportError(f"--out must not be the batch folder itself ({batch_dir}); use e.g. {batch_dir / 'report'}")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

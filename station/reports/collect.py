@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from station.errors import AnalysisError, ReportError, StationError
-from station.model.batch import BatchSummary, CutData, Limits, ProfileSummary, summarize_profile
+from station.model.batch import BatchSummary, CutData, Limits, summarize_profile
 from station.model.compare import JND, Comparison, compare_samples
 from station.model.curves import direction_masks
 from station.model.fit import FactorSummary, FEACurve, SpringFit, fit_spring, summarize_factors
