@@ -88,6 +88,7 @@ def _rewrite_closed(path: Path) -> int:
                 f"the program stopped before closing the run; recovered with {n} samples"
             )
             attrs["end_time"] = _end_time(str(attrs.get("start_time", "")), last_s)
+            attrs["cycles"] = np.int64(count_cycles(data["stroke"][:n], data["direction"][:n]))
             if layout.WIRE_LOG in dst and dst[layout.WIRE_LOG].shape[0]:
                 last = dst[layout.WIRE_LOG][-1]
                 for name in layout.WIRE_FIELDS:
@@ -99,6 +100,17 @@ def _rewrite_closed(path: Path) -> int:
         os.fsync(fh.fileno())
     os.replace(tmp, path)
     return n
+
+
+def count_cycles(stroke: np.ndarray, direction: np.ndarray) -> int:
+    """Complete press + release cycles in stored rows, by the rule of
+    :class:`station.acquire.segment.Segmenter`: a release stroke right after a press stroke
+    (the writer only stores the count when a run closes, so a crashed run needs this)."""
+    moving = direction != 0
+    numbers, first = np.unique(stroke[moving], return_index=True)
+    kinds = direction[moving][first]
+    follows = (numbers[1:] == numbers[:-1] + 1) & (kinds[:-1] == 1) & (kinds[1:] == -1)
+    return int(np.count_nonzero(follows & (numbers[:-1] > 0)))
 
 
 def _end_time(start_time: str, last_s: float) -> str:

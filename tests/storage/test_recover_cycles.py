@@ -1,0 +1,58 @@
+"""A run recovered after kill -9 states how many complete cycles it holds (it said 0)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+
+from station.acquire.segment import segment
+from station.storage import load_run, recover
+from station.storage.recovery import count_cycles
+
+WRITER = """
+import sys, time
+import numpy as np
+sys.path.insert(0, {helpers!r})
+from storage_rows import rows
+from station.acquire.segment import segment
+from station.storage import RunWriter
+block = rows(0, 1400)  # a triangle stroke of 200 samples: 7 presses and 7 releases
+block["direction"], block["stroke"], _ = segment(block["time_s"], block["disp_mm"])
+w = RunWriter.create({folder!r}, sample="victim", batch="b", flush_interval_s=0.05)
+w.append(block)
+w.flush()
+print(w.path, flush=True)
+time.sleep(60)
+"""
+
+
+def _motion(n: int = 4000, rate_sps: float = 500.0):
+    t = np.arange(n) / rate_sps
+    d = np.clip(4 * np.sin(2 * np.pi * 0.4 * t), 0, None)  # presses and releases, rests between
+    return t, d
+
+
+def test_count_cycles_follows_the_segmenter():
+    t, d = _motion()
+    direction, stroke, cycles = segment(t, d)
+    assert cycles >= 2
+    assert count_cycles(stroke, direction) == cycles
+    for cut in (300, 1000, 2345):  # a run cut short anywhere
+        assert count_cycles(stroke[:cut], direction[:cut]) == segment(t[:cut], d[:cut])[2]
+
+
+def test_recovered_run_counts_its_cycles(tmp_path):
+    helpers = os.path.dirname(__file__)
+    proc = subprocess.Popen([sys.executable, "-c", WRITER.format(helpers=helpers, folder=str(tmp_path))],
+                            stdout=subprocess.PIPE, text=True)
+    path = proc.stdout.readline().strip()
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert [r.action for r in recover(tmp_path)] == ["recovered"]
+    run = load_run(path)
+    expected = segment(run.data["time_s"].to_numpy(), run.data["disp_mm"].to_numpy())[2]
+    assert expected >= 5 and run.meta["cycles"] == expected
