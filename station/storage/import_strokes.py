@@ -11,8 +11,9 @@ stands still between counts), so it is split offline instead:
 - a stroke turns at the middle of its dwell at the extreme (the samples that read the same
   value): the convention of the key-switch force-curve community (press before the middle of the
   bottom-out dwell, release from it on);
-- rest is the time spent within one count (or 3 × the noise) of a low turning point (before,
-  between and after the cycles).
+- rest is the time spent at a low turning point (within half a count, or 3 × the noise)
+  before, between and after the cycles; a press starts at its last rest sample and a release
+  ends at its first.
 
 Labels use the same codes as live runs: +1 press, -1 release, 0 rest; strokes are numbered
 from 1 and rest keeps the number of the stroke it follows; a cycle is a press and the release
@@ -144,7 +145,7 @@ def split_strokes(disp_mm: np.ndarray) -> StrokeSplit:
             return StrokeSplit(direction, stroke, 0, 0.0, ())
     h = choose_hysteresis_mm(x)
     tol = 0.5 * resolution_mm(x)
-    band = min(h, max(1.01 * resolution_mm(x), 3 * _noise_mm(x)))
+    band = min(h, max(0.5 * resolution_mm(x), 3 * _noise_mm(x)))
     turns, kinds = _drop_wobbles(x, *_zigzag(x, h))
     if len(turns) < 2:
         return StrokeSplit(direction, stroke, 0, h, tuple(turns))
@@ -171,14 +172,16 @@ def split_strokes(disp_mm: np.ndarray) -> StrokeSplit:
         number += 1
         if rising:
             last_press = number
-            first = int(np.argmax(moving))
+            # The stroke starts at the last sample still at rest (its start point).
+            first = max(int(np.argmax(moving)) - 1, 0)
             direction[seg[first:]] = PRESS
             stroke[seg[:first]] = number - 1
             stroke[seg[first:]] = number
         else:
             if last_press == number - 1 and last_press:
                 cycles += 1
-            last = len(moving) - int(np.argmax(moving[::-1]))
+            # ...and ends at the first sample back at rest.
+            last = min(len(moving) - int(np.argmax(moving[::-1])) + 1, len(moving))
             direction[seg[:last]] = RELEASE
             stroke[seg] = number
     return StrokeSplit(direction, stroke, cycles, h, tuple(mids))

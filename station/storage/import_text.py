@@ -19,11 +19,13 @@ FORCE_UNITS_N = {
     "gf": 9.80665e-3, "g": 9.80665e-3, "kgf": 9.80665, "kg": 9.80665, "kp": 9.80665,
     "lbf": 4.4482216152605, "lb": 4.4482216152605, "lbs": 4.4482216152605,
     "ozf": 0.27801385095378125, "oz": 0.27801385095378125,
+    "newton": 1.0, "newtons": 1.0, "gram": 9.80665e-3, "grams": 9.80665e-3, "gram-force": 9.80665e-3,
 }
 #: Multipliers to mm.
 DISP_UNITS_MM = {
     "mm": 1.0, "um": 1e-3, "µm": 1e-3, "micron": 1e-3, "microns": 1e-3, "cm": 10.0, "m": 1e3,
     "in": 25.4, "inch": 25.4, "inches": 25.4, "mil": 0.0254, "thou": 0.0254,
+    "millimeter": 1.0, "millimeters": 1.0, "millimetre": 1.0, "millimetres": 1.0,
 }
 #: Multipliers to s.
 TIME_UNITS_S = {"s": 1.0, "sec": 1.0, "secs": 1.0, "second": 1.0, "seconds": 1.0,

@@ -52,11 +52,12 @@ from station.storage.import_text import (
 FORCE_NAMES = ("force", "load", "kraft", "fuerza", "forza", "force value", "measured force",
                "fz", "荷重", "試験力", "力")
 DISP_NAMES = ("displacement", "disp", "position", "extension", "stroke", "travel", "distance",
-              "deflection", "deformation", "compression", "elongation", "depth", "weg",
+              "deflection", "deformation", "compression", "elongation", "depth", "crosshead", "weg",
               "desplazamiento", "déplacement", "deplacement", "変位", "ストローク", "位置", "距離")
 TIME_NAMES = ("time", "elapsed time", "elapsed", "zeit", "tiempo", "temps", "t", "時間", "経過時間")
 CONTACT_NAMES = ("contact", "switch", "continuity", "actuation", "actuated", "electrical",
-                 "circuit", "switch state", "contact state", "接点")
+                 "circuit", "switch state", "contact state", "key state", "pressed", "signal",
+                 "trigger", "接点")
 UNIT_COLUMN_NAMES = ("unit", "units", "単位")
 #: Columns that derive from a measurement without being one (comparator verdicts, peaks).
 _NOT_A_SIGNAL = ("judge", "peak", "max", "min", "unit", "判定", "ratio", "speed", "rate",
@@ -420,7 +421,11 @@ def _layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
     if opts.contact_col is not None:
         contact, _ = _pick(cols, opts.contact_col, (), taken)
     elif header is not None:
-        contact, _ = _pick(cols, None, CONTACT_NAMES, taken | ({time_col.index} if time_col else set()))
+        # A column with a force, length or time unit is a measurement, not a switch
+        # ("Actuation force (gf)").
+        measured = {c.index for c in cols if c.unit and known_unit(c.unit)}
+        contact, _ = _pick(cols, None, CONTACT_NAMES,
+                           taken | measured | ({time_col.index} if time_col else set()))
         if contact is not None:
             notes.append(f"contact channel from column {contact.name!r}")
     return _Layout(header, data_start, force, disp, time_col, contact, unit_cols, fmt, tuple(notes), pre)

@@ -31,14 +31,14 @@ def test_sample_count_peak_and_format(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_press_release_split(name):
-    """Press starts as the stand leaves rest and turns to release at the middle of the bottom
-    dwell (the key-switch community's convention); the split does not lag."""
+    """Press starts at the last rest sample before the stand moves and turns to release at the
+    middle of the bottom dwell (the key-switch community's convention); the split does not lag."""
     truth = EXPECTED[name]
     data = parse_fd_csv(IMPORTS / name)
     assert int(np.flatnonzero(data.direction == -1)[0]) == truth["turn_index"]
     first_press = int(np.flatnonzero(data.direction == 1)[0])
     leaves_band = int(np.flatnonzero(data.disp_mm > 0.02 * truth["travel_mm"])[0])
-    assert truth["press_start_index"] <= first_press <= leaves_band + 1
+    assert truth["press_start_index"] - 1 <= first_press <= leaves_band
     assert np.all(data.direction[first_press:truth["turn_index"]] == 1)
 
 

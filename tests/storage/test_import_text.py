@@ -101,7 +101,7 @@ def test_split_slow_quantised_stroke_has_no_rests_inside():
     rng = np.random.default_rng(0)
     up = np.cumsum(rng.choice([0, 0.005, 0.005, 0.01], 1200))
     up = up[up <= 3.975]
-    d = np.round(np.concatenate([np.zeros(17), up, np.full(25, 3.975), up[::-1], [-0.01, -0.025]]) / 0.005) * 0.005
+    d = np.round(np.concatenate([np.zeros(17), up, np.full(25, 3.975), up[::-1], [-0.01], np.full(6, -0.025)]) / 0.005) * 0.005
     split = split_strokes(d)
     changes = [(int(i), int(split.direction[i])) for i in np.flatnonzero(np.diff(split.direction)) + 1]
     assert split.cycles == 1 and [c[1] for c in changes] == [1, -1, 0]
