@@ -487,6 +487,20 @@ def _contact_states(levels: np.ndarray, notes: list[str]) -> np.ndarray:
     return (levels > cut).astype("u1")
 
 
+def _active_high(states: np.ndarray, disp_mm: np.ndarray, notes: list[str]) -> np.ndarray:
+    """Contact as 1 = closed: a switch read through a pull-up reads 1 at rest and 0 when
+    pressed, so when it is mostly 1 near rest and mostly 0 near the bottom it is inverted."""
+    lo, hi = float(np.min(disp_mm)), float(np.max(disp_mm))
+    if hi <= lo:
+        return states
+    near_rest = disp_mm <= lo + 0.1 * (hi - lo)
+    near_bottom = disp_mm >= hi - 0.1 * (hi - lo)
+    if states[near_rest].mean() > 0.5 and states[near_bottom].mean() < 0.5:
+        notes.append("contact reads 1 at rest and 0 pressed (active low): inverted")
+        return (1 - states).astype("u1")
+    return states
+
+
 def _mostly_negative(values: np.ndarray) -> bool:
     lo, hi = float(np.min(values)), float(np.max(values))
     return lo < 0 and hi < 0.2 * abs(lo)
@@ -634,7 +648,10 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
                              f"({start_mm:g} mm in the file; it falls while pressing)")
     time_s = _times(np.asarray(times), lay.time, pre, opts, notes)
     split = split_strokes(disp_mm)
-    contact_states = _contact_states(np.asarray(contact, dtype=float), notes) if ci is not None else None
+    contact_states = None
+    if ci is not None:
+        contact_states = _active_high(_contact_states(np.asarray(contact, dtype=float), notes),
+                                      disp_mm, notes)
 
     def described(col: Column | None, unit: str | None, seen: set[str] | None = None) -> dict | None:
         if col is None:

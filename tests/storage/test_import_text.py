@@ -144,3 +144,14 @@ def test_unreadable_placeholder_column_loses_to_the_real_one(tmp_path):
     assert data.columns["displacement"]["column"] == "Displacement"
     assert data.time_s[-1] == pytest.approx(4.0)
     assert any("time unit" in n for n in data.notes)
+
+
+def test_active_low_contact_is_inverted(tmp_path):
+    d = [0, 0, 1, 2, 3, 4, 3, 2, 1, 0, 0]
+    low = [1, 1, 1, 0, 0, 0, 0, 0, 1, 1, 1]
+    src = tmp_path / "pullup.csv"
+    src.write_text("Travel (mm),Force (N),Contact\n" + "\n".join(
+        f"{x},{x * 0.4},{c}" for x, c in zip(d, low)) + "\n")
+    data = parse_fd_csv(src)
+    assert data.contact.tolist() == [1 - c for c in low]
+    assert any("active low" in n for n in data.notes)
