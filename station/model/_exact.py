@@ -1,18 +1,21 @@
 """The exact-geometry contact: the true first contact of the rotating arm tip with the profile.
 
-The tip is the continuous polyline tip_start -> apex -> tip_end; the profile is the
-unrounded polyline (optionally eroded by the laser kerf), closed toward -u like the
-sandbox's region. Coming down from 20 deg, the arm first touches the profile at the largest
-angle at which a tip vertex lies on a profile segment, or a profile vertex on a tip segment;
-both events are circle-segment intersections solved in closed form, vectorised over all
-displacements and the segments within the tip's reach.
+The tip is the continuous polyline tip_start -> apex -> tip_end. The profile is the cut
+edge: the polyline (optionally eroded by the laser kerf) with its corners filleted like the
+sandbox's (R = 0.3 mm; :func:`~station.model._path.fillet_corners`, without the sandbox's
+index-shift quirk), or sharp with ``corner_radius_mm=0``; it is closed toward -u like the
+sandbox's region. Fillets are replaced by chords within 0.1 um of the cubic. Coming down
+from 20 deg, the arm first touches the profile at the largest angle at which a tip vertex lies
+on a profile chord, or a profile vertex on a tip segment; both events are circle-segment
+intersections solved in closed form, vectorised over all displacements and the chords within
+the tip's reach. A tip vertex touching a fillet takes the cubic's own tangent there.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from station.model._path import EXTENSION_MM, CubicPath
+from station.model._path import EXTENSION_MM, ROUND_R_MM, CubicPath, fillet_corners, flatten_monotone
 from station.model._sandbox import CONTACT, EXCEED, NO_CONTACT, Contact
 from station.model.geometry import Arm, rotate
 
@@ -79,8 +82,22 @@ def _angle(pu, ps, fu, fs, tu, ts):
     return np.arctan2(vu * ws - vs * wu, vu * wu + vs * ws)
 
 
-def exact_contact(arm: Arm, profile_points: np.ndarray, d_mm: np.ndarray, *, kerf_mm: float = 0.0) -> Contact:
-    pts = kerf_offset(np.asarray(profile_points, dtype=float), kerf_mm)
+def exact_contact(
+    arm: Arm,
+    profile_points: np.ndarray,
+    d_mm: np.ndarray,
+    *,
+    kerf_mm: float = 0.0,
+    corner_radius_mm: float = ROUND_R_MM,
+) -> Contact:
+    """The true first contact for a (u, s) polyline at displacements ``d_mm`` (mm).
+
+    ``kerf_mm`` erodes the edge toward -u first; ``corner_radius_mm`` then fillets its
+    corners (0: sharp corners, the bare polyline).
+    """
+    cut = kerf_offset(np.asarray(profile_points, dtype=float), kerf_mm)
+    path = fillet_corners(cut, corner_radius_mm)
+    pts, chord_k, chord_t0, chord_t1 = flatten_monotone(path)
     d_mm = np.asarray(d_mm, dtype=float)
     n_d = len(d_mm)
     pivot = np.asarray(arm.pivot)
@@ -122,11 +139,23 @@ def exact_contact(arm: Arm, profile_points: np.ndarray, d_mm: np.ndarray, *, ker
         xs = As[r, w] + lam * (Bs[r, w] - As[r, w])
         th = _angle(pu, ps, vu, vs, xu, xs)
         ok = (th >= lo_ok) & (th <= hi_ok)
-        r, w, th, xu, xs = r[ok], w[ok], th[ok], xu[ok], xs[ok]
+        r, w, th, xu, xs, lam = r[ok], w[ok], th[ok], xu[ok], xs[ok], lam[ok]
+        tu, ts = Bu[r, w] - Au[r, w], Bs[r, w] - As[r, w]
+        # On a fillet's chord, the cubic's tangent at the matching parameter (chord j of
+        # the profile is boundary segment j + 1; the caps are the first and last).
+        chord = idx[r, w] - 1
+        on_curve = (chord >= 0) & (chord < len(chord_k))
+        on_curve[on_curve] = ~path.straight[chord_k[chord[on_curve]]]
+        if on_curve.any():
+            c = chord[on_curve]
+            t = chord_t0[c] + lam[on_curve] * (chord_t1[c] - chord_t0[c])
+            tangent = path.derivative(chord_k[c], t)
+            tu, ts = tu.copy(), ts.copy()
+            tu[on_curve], ts[on_curve] = tangent[:, 0], tangent[:, 1]
         rows_l.append(r)
         ang_l.append(th)
         pt_l.append(np.column_stack([xu, xs + d_mm[r]]))
-        tan_l.append(np.column_stack([Bu[r, w] - Au[r, w], Bs[r, w] - As[r, w]]))
+        tan_l.append(np.column_stack([tu, ts]))
 
     # (b) a profile vertex on a tip segment (the touched face is the tip's).
     Qu = np.concatenate([Au, Bu[:, -1:]], axis=1)

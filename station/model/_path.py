@@ -412,3 +412,71 @@ def round_corners(points: np.ndarray, r_mm: float = ROUND_R_MM, h_mm: float = RO
     point[fa + 1] = pb[fillet]
     hin[fa + 1] = hb_in[fillet]
     return CubicPath.from_nodes(point, hin, hout)
+
+
+def fillet_corners(points: np.ndarray, r_mm: float = ROUND_R_MM, h_mm: float = ROUND_HANDLE_MM) -> CubicPath:
+    """The sandbox's corner rounding without its quirks: the geometry of a real cut edge.
+
+    Like :func:`round_corners`, an interior vertex whose two segments are both longer than
+    ``r_mm`` becomes a cubic fillet from the point ``r`` before it to the point ``r`` after it
+    (along those segments), with handles of ``h`` along them; other vertices are kept. Unlike
+    the sandbox, the first fillet point always lies on the previous segment (no index shift),
+    and where two fillets would overlap on a segment shorter than 2 ``r_mm`` both shrink to half
+    of it (``r`` and ``h`` scaled together, so the fillet keeps its shape): the path never
+    backtracks and stays a function u(s).
+    """
+    pts = np.asarray(points, dtype=float)
+    n = len(pts)
+    if n < 3 or r_mm <= 0:
+        return CubicPath.polyline(pts)
+    seg = np.diff(pts, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    unit = seg / np.where(seg_len > 0, seg_len, 1.0)[:, None]
+    prev_len, next_len = seg_len[:-1], seg_len[1:]
+    fillet = np.concatenate([[False], (prev_len > r_mm) & (next_len > r_mm), [False]])
+    # A segment shared by two fillets gives each at most half of its length.
+    avail = np.where(fillet[:-1] & fillet[1:], seg_len / 2, seg_len)  # per segment
+    i = np.flatnonzero(fillet)
+    r_i = np.minimum(r_mm, np.minimum(avail[i - 1], avail[i]))
+    h_i = h_mm * r_i / r_mm
+    pa = pts[i] - r_i[:, None] * unit[i - 1]
+    pb = pts[i] + r_i[:, None] * unit[i]
+
+    count = np.where(fillet, 2, 1)
+    count[0] = count[-1] = 1
+    m = int(count.sum())
+    point = np.zeros((m, 2))
+    hin = np.zeros((m, 2))
+    hout = np.zeros((m, 2))
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    kept = ~fillet
+    point[start[kept]] = pts[kept]
+    fa = start[i]
+    point[fa] = pa
+    hout[fa] = h_i[:, None] * unit[i - 1]
+    point[fa + 1] = pb
+    hin[fa + 1] = -h_i[:, None] * unit[i]
+    return CubicPath.from_nodes(point, hin, hout)
+
+
+def flatten_monotone(path: CubicPath, tol_mm: float = 1e-4) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Chords of ``path`` within ``tol_mm`` of it: (points (M, 2), segment k, t0, t1) per chord.
+
+    Lines are kept as one chord; a cubic gets n chords with n from its control polygon's
+    turning (the sagitta of a chord spanning length l and turning a is about l a / 8).
+    """
+    straight = path.straight
+    ctrl = np.stack([path.p0, path.c1, path.c2, path.p1], axis=1)
+    legs = np.diff(ctrl, axis=1)
+    leg_len = np.hypot(legs[..., 0], legs[..., 1])
+    ang = np.arctan2(legs[..., 1], legs[..., 0])
+    turn = np.abs(np.angle(np.exp(1j * np.diff(ang, axis=1)))).sum(axis=1)
+    length = leg_len.sum(axis=1)
+    n = np.where(straight, 1, np.maximum(2, np.ceil(np.sqrt(length * turn / (8 * tol_mm))))).astype(int)
+    k = np.repeat(np.arange(path.n_segments), n)
+    j = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    nk = n[k]
+    t0 = j / nk
+    t1 = (j + 1) / nk
+    pts = np.vstack([path.p0[:1], path.point(k, t1)])
+    return pts, k, t0, t1

@@ -26,6 +26,7 @@ import numpy as np
 
 from station.errors import EstimatorError
 from station.model import springs
+from station.model._path import ROUND_R_MM
 from station.model._sandbox import CONTACT, EXCEED, NO_CONTACT, Contact, sandbox_contact
 from station.model.mechanism import Mechanism
 
@@ -207,14 +208,28 @@ def estimate(
     friction: float | None = None,
     table: springs.SpringTable | None = None,
     fabrication_checks: bool = True,
+    corner_radius_mm: float | None = None,
+    average: bool | None = None,
 ) -> Estimate:
     """Estimate the FD curve of ``mech``.
 
     ``friction`` defaults to 0.2 (sandbox) or 0.21 (exact); ``table`` (a lab-calibrated
     :class:`~station.model.springs.SpringTable`) replaces FEA x correction factors.
+    ``corner_radius_mm`` (exact mode only) is the fillet of the cut's corners: None means the
+    sandbox's R = 0.3 mm (a laser-cut edge is never sharp), 0 sharp corners. ``average``
+    smooths the force ratios over the neighbouring samples as the sandbox does; None means
+    on in sandbox mode, off in exact mode.
     """
     if mode not in MODES:
         raise EstimatorError(f"unknown estimator mode {mode!r}; use one of {', '.join(MODES)}")
+    if corner_radius_mm is None:
+        corner_radius_mm = ROUND_R_MM
+    elif mode == "sandbox":
+        raise EstimatorError("corner_radius_mm applies to the exact mode; the sandbox mode always rounds with R = 0.3 mm")
+    if not (math.isfinite(corner_radius_mm) and 0 <= corner_radius_mm <= 2.0):
+        raise EstimatorError(f"corner radius must be in [0, 2] mm, got {corner_radius_mm!r}")
+    if average is None:
+        average = mode == "sandbox"
     if friction is None:
         friction = SANDBOX_FRICTION if mode == "sandbox" else PAPER_FRICTION
     if not (math.isfinite(friction) and 0 <= friction < 2):
@@ -233,8 +248,10 @@ def estimate(
             else:
                 from station.model._exact import exact_contact
 
-                computed[key] = exact_contact(arm, prof.array, d, kerf_mm=mech.kerf_mm)
-        sides[side] = _side(mech, computed[key], k_side, friction, average=(mode == "sandbox"))
+                computed[key] = exact_contact(
+                    arm, prof.array, d, kerf_mm=mech.kerf_mm, corner_radius_mm=corner_radius_mm
+                )
+        sides[side] = _side(mech, computed[key], k_side, friction, average=bool(average))
 
     base = (d + mech.base_preload_mm) * k_base if mech.base_spring else np.zeros_like(d)
     total_force = sum(s.force_n for s in sides.values())

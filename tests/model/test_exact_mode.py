@@ -7,16 +7,17 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from station.model import generators
-from station.model._path import CubicPath
+from station.model._path import fillet_corners
 from station.model.estimator import estimate
 from station.model.geometry import rotate, sandbox_arm
 from station.model.mechanism import Mechanism
 
 
-def _min_gap(prof, angle_deg, d):
+def _min_gap(prof, angle_deg, d, corner_radius_mm=0.3):
+    """Clearance of the continuous tip (densely sampled) from the exact region (cubic fillets)."""
     arm = sandbox_arm()
     tip = rotate(arm.tip_samples(4001), arm.pivot, np.deg2rad(angle_deg))
-    path = CubicPath.polyline(prof.array)
+    path = fillet_corners(prof.array, corner_radius_mm)
     return path.gap(tip[:, 0], tip[:, 1] + d).min()
 
 
@@ -33,18 +34,24 @@ def test_flat_profile_contact_angle_is_analytic():
     assert np.all(est.sides["left"].ratio_force == 0)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.sampled_from(["triangle", "sawtooth", "notch", "ramp", "bump", "wave"]), st.integers(0, 50))
-def test_exact_contact_touches_without_penetrating(kind, i):
+@settings(max_examples=16, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.sampled_from(["triangle", "sawtooth", "notch", "ramp", "bump", "wave"]),
+    st.integers(0, 50),
+    st.sampled_from([0.3, 0.0, 0.15]),
+)
+def test_exact_contact_touches_without_penetrating(kind, i, radius):
     prof = generators.GENERATORS[kind]()
-    est = estimate(Mechanism(prof), mode="exact", fabrication_checks=False)
+    est = estimate(Mechanism(prof), mode="exact", corner_radius_mm=radius, fabrication_checks=False)
     side = est.sides["left"]
     if side.status[i] != "contact":
         return
     d = est.d_mm[i]
-    assert _min_gap(prof, side.angle_deg[i], d) > -1e-7  # clear at the contact angle
+    # Clear at the contact angle (fillets are chords within 1e-4 mm of the cubic) ...
+    assert _min_gap(prof, side.angle_deg[i], d, radius) > -2e-4
     if side.angle_deg[i] > 0.01:
-        assert _min_gap(prof, side.angle_deg[i] - 0.01, d) < 0  # and penetrating just below it
+        # ... and penetrating just below it (0.01 deg moves the tip by about 3e-3 mm).
+        assert _min_gap(prof, side.angle_deg[i] - 0.01, d, radius) < -5e-4
 
 
 def test_kerf_moves_the_edge_inward_and_lowers_the_force():
