@@ -31,6 +31,12 @@ DISP_UNITS_MM = {
 TIME_UNITS_S = {"s": 1.0, "sec": 1.0, "secs": 1.0, "second": 1.0, "seconds": 1.0,
                 "ms": 1e-3, "msec": 1e-3, "min": 60.0, "h": 3600.0}
 
+_BINARY_KINDS = (
+    (b"\x89HDF\r\n\x1a\n", "an HDF5 file (a station run?), not an export; open it with station show"),
+    (b"PK\x03\x04", "a zip file (an Excel .xlsx workbook?): save the sheet as CSV and import that"),
+    (b"\xd0\xcf\x11\xe0", "an old Excel/Office file (.xls): save the sheet as CSV and import that"),
+    (b"%PDF", "a PDF report, not a data export"),
+)
 _CJK = re.compile(r"[\u3040-\u30ff\u3400-\u9fff\uff01-\uff5e]")
 _HALFWIDTH_KANA = re.compile(r"[\uff61-\uff9f]")
 
@@ -53,12 +59,16 @@ def decode(raw: bytes, name: str) -> tuple[str, str]:
     for bom, enc in ((codecs.BOM_UTF16_LE, "utf-16-le"), (codecs.BOM_UTF16_BE, "utf-16-be")):
         if raw.startswith(bom):
             return raw[len(bom):].decode(enc, errors="replace"), "utf-16"
+    for magic, what in _BINARY_KINDS:
+        if raw.startswith(magic):
+            raise ImportFormatError(f"{name} is {what}")
     head = raw[:4096]
     if b"\0" in head:
-        # UTF-16 without a BOM: every other byte of ASCII text is zero.
-        if head.count(b"\0") * 3 > len(head) and len(raw) % 2 == 0:
-            enc = "utf-16-le" if head[1:2] == b"\0" else "utf-16-be"
-            return raw.decode(enc, errors="replace"), enc
+        # UTF-16 without a BOM: ASCII text has a zero in every other byte, and only there.
+        even, odd = head[0::2], head[1::2]
+        for enc, zeros, chars in (("utf-16-le", odd, even), ("utf-16-be", even, odd)):
+            if zeros.count(0) >= 0.9 * len(zeros) and chars.count(0) <= 0.05 * len(chars):
+                return raw.decode(enc, errors="replace"), enc
         raise ImportFormatError(f"{name} is a binary file, not a text export (CSV/TXT)")
     try:
         return raw.decode("utf-8"), "utf-8"

@@ -25,9 +25,14 @@ def test_decode_picks_the_encoding(raw, encoding):
     assert decode(raw, "f.csv")[1] == encoding
 
 
-def test_binary_files_are_refused():
-    with pytest.raises(ImportFormatError, match="binary"):
-        decode(b"\x89HDF\r\n\x1a\n\0\0\0\0\x01\x02", "run.h5")
+@pytest.mark.parametrize("raw,message", [
+    (b"\x89HDF\r\n\x1a\n\0\0\0\0\x01\x02", "HDF5 file"),
+    (b"PK\x03\x04\x14\0\0\0", "save the sheet as CSV"),
+    (b"\x00\x01\x02\x03\xff\xfe\x00\x00" * 64, "binary file"),
+])
+def test_binary_files_are_refused(raw, message):
+    with pytest.raises(ImportFormatError, match=message):
+        decode(raw, "x")
 
 
 @pytest.mark.parametrize("lines,delim", [
