@@ -277,6 +277,10 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
 
     force_n = np.asarray(force)
     disp_mm = np.asarray(disp)
+    if np.ptp(disp_mm) == 0:
+        raise ImportFormatError(
+            f"{path.name}: the displacement ({lay.disp.name!r}) never changes ({disp_mm[0]:g} mm): "
+            f"a force-time recording without a stand's travel; map another column with --disp-col")
     sign = {"force": "as in file", "displacement": "as in file"}
     if opts.auto_sign:
         if _mostly_negative(force_n):

@@ -160,3 +160,11 @@ def test_active_low_contact_is_inverted(tmp_path):
     data = parse_fd_csv(src)
     assert data.contact.tolist() == [1 - c for c in low]
     assert any("active low" in n for n in data.notes)
+
+
+def test_a_displacement_that_never_moves_is_an_error(tmp_path):
+    src = tmp_path / "nostand.csv"
+    src.write_text("No.,Force,Unit,Displacement,Unit\n" + "\n".join(
+        f"{i},{f},N,0.000,mm" for i, f in enumerate([0, 1, 2, 1, 0])) + "\n")
+    with pytest.raises(ImportFormatError, match="never changes"):
+        parse_fd_csv(src)
