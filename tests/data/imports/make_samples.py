@@ -108,10 +108,13 @@ def write(name: str, text: str, encoding: str = "utf-8", newline: str = "\n") ->
 
 def imada_raw() -> dict:
     """Imada force gauge + stand via Force Recorder: summary lines with trailing commas, a
-    ``Unit`` column after each value, gf and mm, a clock time with one-second resolution."""
-    s = record(10, 4.0, 0.5, 1, "tactile", 1)
+    ``Unit`` column after each value, gf and mm, a clock time with one-second resolution, a
+    slow stand (0.05 mm/s at 10 samples/s)."""
+    s = record(10, 4.0, 0.05, 1, "tactile", 1)
     gf = np.round(s.f_n / GF_N, 1)
-    mm = np.round(s.d_mm, 3)
+    # A slow stand read in 0.005 mm counts: the count often repeats or skips one.
+    jitter = np.where(s.phase != 0, np.random.default_rng(101).uniform(-0.003, 0.003, s.d_mm.size), 0.0)
+    mm = np.round((s.d_mm + jitter) / 0.005) * 0.005
     lines = [f"Maximum,{gf.max():.1f},@,No.{int(np.argmax(gf)) + 1},,,,,,",
              f"Minimum,{gf.min():.1f},@,No.{int(np.argmin(gf)) + 1},,,,,,",
              f"Average,{gf.mean():.2f},,,,,,,,", f"Data Quantity,{gf.size},,,,,,,,",
