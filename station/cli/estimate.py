@@ -35,6 +35,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--mode", choices=("sandbox", "exact"), default="sandbox", help="sandbox (default: as the published sandbox) or exact geometry")
     g.add_argument("--friction", type=float, default=None, metavar="MU", help="friction coefficient (default 0.2 sandbox, 0.21 exact)")
     g.add_argument("--step", type=float, default=0.2, metavar="MM", help="displacement step (default 0.2)")
+    g.add_argument("--corner-radius", type=float, default=None, metavar="MM",
+                   help="exact mode: fillet of the cut's corners (default 0.3, as the sandbox; 0: sharp)")
+    avg = g.add_mutually_exclusive_group()
+    avg.add_argument("--average", dest="average", action="store_const", const=True, default=None,
+                     help="average the force ratios over neighbouring samples (sandbox default)")
+    avg.add_argument("--no-average", dest="average", action="store_const", const=False,
+                     help="no ratio averaging (exact default)")
     g.add_argument("--format", choices=FORMATS, default="plot", help="output format (default plot)")
     g.add_argument("--detail", action="store_true", help="json: include per-side arrays (force, friction, deflection, angle, contact)")
     g.add_argument("--width", type=int, default=None, help="plot width in columns (default: terminal)")
@@ -92,7 +99,10 @@ def run(args: argparse.Namespace) -> int:
                 mechs[i] = replace(mechs[i], base_spring=spring)
     estimates = []
     for mech in mechs:
-        est = estimate(mech, mode=args.mode, step_mm=args.step, friction=args.friction, table=table)
+        est = estimate(
+            mech, mode=args.mode, step_mm=args.step, friction=args.friction, table=table,
+            corner_radius_mm=args.corner_radius, average=args.average,
+        )
         if args.format == "json":
             print(json.dumps(est.to_json_dict(sides=args.detail), separators=(",", ":")), flush=True)
         else:

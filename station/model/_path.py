@@ -456,6 +456,14 @@ def fillet_corners(points: np.ndarray, r_mm: float = ROUND_R_MM, h_mm: float = R
     hout[fa] = h_i[:, None] * unit[i - 1]
     point[fa + 1] = pb
     hin[fa + 1] = -h_i[:, None] * unit[i]
+    # Two fillets that meet in the middle of a segment share that node.
+    dup = np.flatnonzero(np.hypot(*(point[1:] - point[:-1]).T) < 1e-9)
+    if dup.size:
+        hout[dup] = hout[dup + 1]
+        point[dup] = 0.5 * (point[dup] + point[dup + 1])
+        keep = np.ones(m, dtype=bool)
+        keep[dup + 1] = False
+        point, hin, hout = point[keep], hin[keep], hout[keep]
     return CubicPath.from_nodes(point, hin, hout)
 
 

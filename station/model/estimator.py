@@ -225,7 +225,7 @@ def estimate(
     if corner_radius_mm is None:
         corner_radius_mm = ROUND_R_MM
     elif mode == "sandbox":
-        raise EstimatorError("corner_radius_mm applies to the exact mode; the sandbox mode always rounds with R = 0.3 mm")
+        raise EstimatorError("a corner radius applies to the exact mode only (the sandbox mode always rounds with R = 0.3 mm)")
     if not (math.isfinite(corner_radius_mm) and 0 <= corner_radius_mm <= 2.0):
         raise EstimatorError(f"corner radius must be in [0, 2] mm, got {corner_radius_mm!r}")
     if average is None:

@@ -128,3 +128,13 @@ def test_a_double_sided_sandbox_export_brings_its_right_profile(tmp_path):
     obj = json.loads(out.stdout)
     assert sorted(obj["sides"]) == ["left", "right"]
     assert obj["sides"]["left"]["force_n"] != obj["sides"]["right"]["force_n"]
+
+
+def test_corner_radius_and_averaging_options():
+    sharp = station("estimate", "--example", "sawtooth", "--mode", "exact", "--corner-radius", "0", "--format", "json")
+    rounded = station("estimate", "--example", "sawtooth", "--mode", "exact", "--average", "--format", "json")
+    assert sharp.returncode == 0 and rounded.returncode == 0, sharp.stderr + rounded.stderr
+    a, b = json.loads(sharp.stdout), json.loads(rounded.stdout)
+    assert max(a["forward_n"]) > max(b["forward_n"])  # a sharp crest pushes harder
+    bad = station("estimate", "--example", "sawtooth", "--corner-radius", "0.2")  # sandbox mode
+    assert bad.returncode == 2 and "exact mode" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from station.model import generators
-from station.model._path import fillet_corners
+from station.errors import EstimatorError
+from station.model._path import fillet_corners, round_corners
 from station.model.estimator import estimate
 from station.model.geometry import rotate, sandbox_arm
 from station.model.mechanism import Mechanism
@@ -66,3 +68,63 @@ def test_kerf_moves_the_edge_inward_and_lowers_the_force():
     a = estimate(Mechanism(prof), fabrication_checks=False)
     b = estimate(Mechanism(prof, kerf_mm=0.1), fabrication_checks=False)
     np.testing.assert_array_equal(a.forward_n, b.forward_n)
+
+
+def _rms_pct(a, b):
+    return 100 * np.sqrt(np.mean((a - b) ** 2)) / np.abs(b).max()
+
+
+@pytest.mark.parametrize("name", ["triangle", "sawtooth", "notch", "ramp"])
+def test_exact_rounds_corners_like_the_sandbox_and_can_keep_them_sharp(name):
+    prof = generators.GENERATORS[name]()
+    # On profiles without short segments the fillets are the sandbox's own.
+    ours, theirs = fillet_corners(prof.array), round_corners(prof.array)
+    for a, b in ((ours.p0, theirs.p0), (ours.c1, theirs.c1), (ours.c2, theirs.c2), (ours.p1, theirs.p1)):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    mech = Mechanism(prof, base_spring=False)
+    rounded = estimate(mech, mode="exact", fabrication_checks=False)
+    sharp = estimate(mech, mode="exact", corner_radius_mm=0, fabrication_checks=False)
+    assert np.abs(rounded.forward_n - sharp.forward_n).max() > 0.01
+    if name != "notch":  # (the tip rests on the notch's flanks: its bottom is never reached)
+        # A filleted crest is lower than a sharp one: the arm deflects less there.
+        assert rounded.sides["left"].deflection_mm.max() < sharp.sides["left"].deflection_mm.max() - 0.01
+
+
+def test_fillets_never_index_shift_or_backtrack():
+    # Segments of 0.2 mm (<= R: the vertex is kept, where the sandbox index-shifts) and
+    # 0.45 mm (between R and 2R: the sandbox's fillets overlap; here both halve).
+    pts = np.array([[0, 0], [0, 7.0], [0.1, 7.2], [0.6, 8.0], [0.3, 8.45], [0.9, 9.3], [0, 10], [0, 16.5]])
+    path = fillet_corners(pts)
+    assert path.monotone
+    assert np.all(np.diff(path.node_s) > 0)
+    np.testing.assert_allclose(path.p0[2], [0.1, 7.2])  # kept: its previous segment is 0.2 mm
+    quirky = round_corners(pts)
+    assert not np.all(np.diff(quirky.node_s) > 0)  # the sandbox's path does go back in s
+
+
+@pytest.mark.parametrize("name", sorted(generators.GENERATORS))
+@pytest.mark.parametrize("base", [False, True])
+def test_exact_contact_with_the_sandbox_averaging_is_the_reference_notes_figure(name, base):
+    """The note: an exact-geometry estimator differs from the sandbox by 2-6 % of peak (RMS)
+    without the base spring and under 1 % with it. That is the exact contact on the same
+    rounded edge with the sandbox's force resolution (3-sample averaging, friction 0.2)."""
+    mech = Mechanism(generators.GENERATORS[name](), base_spring=base)
+    sb = estimate(mech, fabrication_checks=False)
+    ex = estimate(mech, mode="exact", friction=0.2, average=True, fabrication_checks=False)
+    limit = 6.0 if not base else 1.0
+    assert _rms_pct(ex.forward_n, sb.forward_n) < limit
+    assert _rms_pct(ex.reverse_n, sb.reverse_n) < limit
+
+
+def test_corner_radius_is_an_exact_mode_option():
+    mech = Mechanism(generators.sawtooth())
+    with pytest.raises(EstimatorError):
+        estimate(mech, corner_radius_mm=0.0)
+    for bad in (-0.1, float("nan"), 5.0):
+        with pytest.raises(EstimatorError):
+            estimate(mech, mode="exact", corner_radius_mm=bad)
+    # The sandbox mode can be asked not to average (its contacts are unchanged).
+    a = estimate(mech, fabrication_checks=False)
+    b = estimate(mech, average=False, fabrication_checks=False)
+    np.testing.assert_array_equal(a.sides["left"].angle_deg, b.sides["left"].angle_deg)
+    assert not np.array_equal(a.forward_n, b.forward_n)
