@@ -40,15 +40,17 @@ def configure(parser: argparse.ArgumentParser) -> None:
     col = "as named in the file (with or without its unit) or its number, 1 = first"
     parser.add_argument("--force-col", metavar="COL", help=f"force column, {col}")
     parser.add_argument("--force-unit", type=_unit(FORCE_UNITS), metavar="UNIT",
-                        help=f"force unit when the file does not say ({', '.join(FORCE_UNITS)})")
+                        help=f"force unit, when the file does not say or says it wrong ({', '.join(FORCE_UNITS)})")
     parser.add_argument("--disp-col", metavar="COL", help=f"displacement column, {col}")
     parser.add_argument("--disp-unit", type=_unit(DISP_UNITS), metavar="UNIT",
-                        help=f"displacement unit when the file does not say ({', '.join(DISP_UNITS)})")
+                        help=f"displacement unit, when the file does not say or says it wrong ({', '.join(DISP_UNITS)})")
     parser.add_argument("--contact-col", metavar="COL",
                         help=f"contact (switch) column: 0/1, ON/OFF or true/false; {col} (found by name if omitted)")
     parser.add_argument("--time-col", metavar="COL", help=f"time column, {col} (found by name if omitted)")
     parser.add_argument("--time-unit", type=_unit(TIME_UNITS), metavar="UNIT",
-                        help=f"time unit when the file does not say ({', '.join(TIME_UNITS)}; default s)")
+                        help=f"time unit, when the file does not say or says it wrong ({', '.join(TIME_UNITS)}; default s)")
+    parser.add_argument("--no-contact", action="store_true",
+                        help="do not look for a contact column by name (a column the reader took for one is not)")
     parser.add_argument("--rate", type=float, default=100.0, metavar="SPS",
                         help="rows per second when the file has no time column (default 100)")
     parser.add_argument("--rig", choices=["mechanism", "side-spring", "base-spring"], default=None,
@@ -80,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         force_col=args.force_col, force_unit=args.force_unit, disp_col=args.disp_col,
         disp_unit=args.disp_unit, contact_col=args.contact_col, time_col=args.time_col,
         time_unit=args.time_unit,
-        auto_sign=not args.keep_sign, rate_sps=args.rate,
+        auto_sign=not args.keep_sign, rate_sps=args.rate, find_contact=not args.no_contact,
     )
     path = import_file(
         src, args.runs_dir or config.runs_dir, sample=args.sample, batch=args.batch, cut=args.cut,

@@ -52,6 +52,8 @@ class ImportOptions:
     time_col: str | None = None
     time_unit: str | None = None
     auto_sign: bool = True
+    #: Look for a contact column by name when ``contact_col`` is not given.
+    find_contact: bool = True
     #: Rows per second assumed when neither a time column nor a summary line gives the rate.
     rate_sps: float = 100.0
 
@@ -345,7 +347,7 @@ def find_layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
     contact = None
     if opts.contact_col is not None:
         contact, _ = _pick(cols, opts.contact_col, (), taken)
-    elif header is not None:
+    elif header is not None and opts.find_contact:
         # A column with a force, length or time unit is a measurement, not a switch
         # ("Actuation force (gf)").
         measured = {c.index for c in cols if c.unit and known_unit(c.unit)}
