@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import math
 import re
+import unicodedata
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -115,7 +116,8 @@ def data_block_start(rows: list[list[str]], decimal_comma: bool) -> int:
 
 def split_name(cell: str) -> Column:
     """A header cell as a Column (index 0; the caller sets it)."""
-    text = cell.strip().strip('"').strip().lstrip("\ufeff")
+    # NFKC: Japanese software writes full-width brackets and letters (荷重（Ｎ）).
+    text = unicodedata.normalize("NFKC", cell).strip().strip('"').strip().lstrip("\ufeff")
     run = None
     match = _RUN_PREFIX.match(text)
     if match:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import codecs
 import math
 import re
+import unicodedata
 from collections import Counter
 from typing import Sequence
 
@@ -43,8 +44,8 @@ _HALFWIDTH_KANA = re.compile(r"[\uff61-\uff9f]")
 
 def unit_key(unit: str) -> str:
     """A unit as a lookup key: brackets, spaces and case dropped, the micro signs unified."""
-    text = unit.strip().strip("()[]{}<>").strip().lower().replace(" ", "")
-    return text.replace("μ", "µ").replace("µ", "µ")
+    text = unicodedata.normalize("NFKC", unit).strip().strip("()[]{}<>").strip().lower().replace(" ", "")
+    return text.replace("μ", "µ")
 
 
 def decode(raw: bytes, name: str) -> tuple[str, str]:

@@ -168,3 +168,12 @@ def test_a_displacement_that_never_moves_is_an_error(tmp_path):
         f"{i},{f},N,0.000,mm" for i, f in enumerate([0, 1, 2, 1, 0])) + "\n")
     with pytest.raises(ImportFormatError, match="never changes"):
         parse_fd_csv(src)
+
+
+def test_full_width_japanese_headers(tmp_path):
+    src = tmp_path / "jp.csv"
+    rows = [f"{i},{d * 0.3:.2f},{d:.2f}" for i, d in enumerate([0, 1, 2, 3, 2, 1, 0])]
+    src.write_bytes(("番号,荷重（Ｎ）,変位（ｍｍ）\n" + "\n".join(rows) + "\n").encode("cp932"))
+    data = parse_fd_csv(src)
+    assert data.encoding == "shift_jis" and data.force_n.max() == pytest.approx(0.9)
+    assert data.columns["force"]["unit"] == "N" and data.columns["displacement"]["unit"] == "mm"
