@@ -30,7 +30,7 @@ import numpy as np
 from station.acquire.calibration import Calibration, Tare, tare
 from station.acquire.pipeline import SampleProcessor
 from station.acquire.segment import RELEASE, SegmentParams
-from station.errors import DisconnectedError, StationError, StorageError
+from station.errors import DeviceError, DisconnectedError, RigTimeoutError, StationError, StorageError
 
 #: Snapshot states, in the order a run goes through them.
 STATES = ("starting", "running", "reconnecting", "stopping", "done")
@@ -48,6 +48,10 @@ class AcquisitionSettings:
     segment: SegmentParams = field(default_factory=SegmentParams)
     read_timeout_s: float = 0.05
     reconnect_timeout_s: float = 15.0
+    #: No sample for this long (s, host clock; at least 3 frame periods) while streaming:
+    #: ask the rig for its status, restart its stream if it stopped, and fail the run if it
+    #: stays mute for ``reconnect_timeout_s``.
+    silence_timeout_s: float = 5.0
     #: Points kept for the live display (the last N samples).
     history: int = 4000
 
@@ -217,11 +221,19 @@ class Acquisition:
         self.processor.new_stream()
         self._t0 = time.monotonic()
         self._set_state("running")
+        last_data = time.monotonic()
         while not self._stop.is_set():
             try:
                 decoded = client.read(settings.read_timeout_s)
+                now = time.monotonic()
+                if len(decoded.samples):
+                    last_data = now
+                elif now - last_data > self._silence_limit_s():
+                    self._wake_silent_rig(now - last_data)
+                    last_data = time.monotonic()
             except DisconnectedError as exc:
                 self._reconnect(exc)
+                last_data = time.monotonic()
                 continue
             self._store(self.processor.process(decoded))
             self.writer.update_wire(self._wire())
@@ -262,6 +274,34 @@ class Acquisition:
         self.writer.add_event("reconnect", f"streaming again after {gap_s:.2f} s without the rig",
                               time_s=self.processor.last_time_s, seq=self.processor.last_seq)
         self._set_state("running", f"reconnected after {gap_s:.1f} s")
+
+    def _silence_limit_s(self) -> float:
+        identity = getattr(self.client, "identity", None)
+        period_s = identity.config.period_ms / 1000.0 if identity is not None else 0.0
+        return max(self.settings.silence_timeout_s, 3.0 * period_s)
+
+    def _wake_silent_rig(self, silent_s: float) -> None:
+        """Streaming, port still open, but no samples: a hung link or a rig that stopped."""
+        self._set_state("reconnecting", f"no samples for {silent_s:.1f} s")
+        self.writer.add_event("stall", f"no samples for {silent_s:.1f} s; asking the rig",
+                              time_s=self.processor.last_time_s, seq=self.processor.last_seq)
+        self.writer.flush()
+        deadline = time.monotonic() + self.settings.reconnect_timeout_s
+        while True:
+            try:
+                status = self.client.status()
+                break
+            except RigTimeoutError as exc:
+                if time.monotonic() >= deadline or self._stop.is_set():
+                    raise DeviceError(
+                        f"the rig sent no samples for {silent_s + self.settings.reconnect_timeout_s:.0f} s "
+                        f"and stopped answering ({exc})") from exc
+        if not status.streaming:
+            self.client.start()
+            self.processor.new_stream()
+            self.writer.add_event("restart", "the rig had stopped streaming; started again",
+                                  time_s=self.processor.last_time_s, seq=self.processor.last_seq)
+        self._set_state("running")
 
     def _finish(self, status: str, reason: str) -> None:
         self._set_state("stopping")
