@@ -185,6 +185,24 @@ def bluehill() -> dict:
                  sign_force="flipped", sign_disp="flipped")
 
 
+def bluehill_universal() -> dict:
+    """Instron Bluehill Universal raw data: a ``Name : Value`` parameters block, a results
+    table, a ``Raw Data`` line, then ``"Time (s)","Displacement (mm)","Force (N)"``; numbers
+    quoted with thousands separators (a stiff part: over 1,000 N)."""
+    s = record(20, 3.0, 0.5, 1, "spring", 14, k=500.0)
+    disp = np.round(s.d_mm, 4)
+    force = np.round(s.f_n, 2)
+    i = int(np.argmax(force))
+    lines = ['"General : Method file name","Compression 3mm.im_tens"', '"Specimen label : 1","base spring"',
+             '"Rate 1 : ","0.5 mm/s"', "", '"Results Table 1"',
+             '"Specimen #","Maximum Force (N)","Displacement at Maximum Force (mm)"',
+             f'"1","{force[i]:,.2f}","{disp[i]:.4f}"', "", '"Raw Data"',
+             '"Time (s)","Displacement (mm)","Force (N)"']
+    lines += [f'"{t:,.3f}","{d:.4f}","{f:,.2f}"' for t, d, f in zip(s.t_s, disp, force)]
+    write("bluehill_universal.csv", "\n".join(lines) + "\n", newline="\r\n")
+    return truth("bluehill_universal.csv", disp, force, s.phase, format="bluehill")
+
+
 def vernier() -> dict:
     """Vernier Graphical Analysis CSV with two runs side by side (``Run 1: Force (N)``...);
     the Dual-Range Force Sensor reads a push as negative; run 2 is shorter."""
@@ -273,7 +291,7 @@ def per_row_units() -> dict:
 
 
 def main() -> None:
-    samples = [imada_raw(), imada_highres(), imada_sjis(), mark10(), bluehill(), vernier(),
+    samples = [imada_raw(), imada_highres(), imada_sjis(), mark10(), bluehill(), bluehill_universal(), vernier(),
                texture_analyser(), sauter(), keyswitch_contact(), keyswitch_onoff(),
                per_row_units()]
     vernier_force_time()
