@@ -140,10 +140,14 @@ def two_point_force(
     known mass ``mass_kg`` (kg; the load is the mass times standard gravity, positive in
     the sensor's push direction). Each argument is a window of A0 counts, averaged.
     """
+    if not (np.isfinite(mass_kg) and np.isfinite(zero_mass_kg) and zero_mass_kg >= 0):
+        raise CalibrationError(f"masses must be finite and not negative, got {zero_mass_kg} and {mass_kg} kg")
     if not mass_kg > zero_mass_kg:
         raise CalibrationError(f"the known mass ({mass_kg} kg) must exceed the zero mass ({zero_mass_kg} kg)")
     v0 = float(np.mean(counts_to_volts(zero_counts)))
     v1 = float(np.mean(counts_to_volts(loaded_counts)))
+    if not (np.isfinite(v0) and np.isfinite(v1)):
+        raise CalibrationError(f"the sensor readings are not numbers ({v0} V, {v1} V)")
     if abs(v1 - v0) < 0.005:
         raise CalibrationError(
             f"the sensor output barely changed with the mass ({v0:.4f} V -> {v1:.4f} V): "
@@ -159,6 +163,9 @@ def two_point_displacement(
     ratio_a: float, disp_a_mm: float, ratio_b: float, disp_b_mm: float, *, sensor: str = "slide-pot",
 ) -> DisplacementCalibration:
     """Displacement calibration from the pot ratio (wiper/supply) at two known positions (mm)."""
+    if not np.all(np.isfinite([ratio_a, disp_a_mm, ratio_b, disp_b_mm])):
+        raise CalibrationError(
+            f"positions and ratios must be numbers, got {disp_a_mm}:{ratio_a} and {disp_b_mm}:{ratio_b}")
     if abs(ratio_b - ratio_a) < 1e-3:
         raise CalibrationError(
             f"the two positions read the same pot ratio ({ratio_a:.4f} vs {ratio_b:.4f}): "

@@ -86,3 +86,20 @@ def test_bad_config_is_a_config_error(tmp_path):
     path.write_text('[force.x]\nslope_n_per_v = -4.9\nbogus = 1\n')
     assert StationConfig.load().force_calibration("x").slope_n_per_v == -4.9
     assert os.environ["STATION_CONFIG"] == str(path)
+
+
+@pytest.mark.parametrize("argv", [
+    ["force", "--mass-kg", "1", "--zero-volts", "nan", "--loaded-volts", "0.5"],
+    ["force", "--mass-kg", "nan", "--zero-volts", "2.5", "--loaded-volts", "0.5"],
+    ["force", "--mass-kg", "inf", "--zero-volts", "2.5", "--loaded-volts", "0.5"],
+    ["displacement", "--at", "0:nan", "--at", "20:0.8"],
+    ["displacement", "--at", "inf:0.2", "--at", "20:0.8"],
+])
+def test_calibrations_from_numbers_that_are_not_numbers_are_refused(argv, tmp_path, monkeypatch, capsys):
+    from station.cli import main
+
+    config = tmp_path / "station.toml"
+    monkeypatch.setenv("STATION_CONFIG", str(config))
+    assert main(["calibrate", *argv]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert not config.exists()  # nothing saved
