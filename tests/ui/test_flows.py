@@ -80,8 +80,8 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("enter")  # tare + record cut 1
         await pilot.press("3")  # watch it on the Live screen: state, mounted profile, estimate
         state = lambda: str(app.screen.query_one("#live-state").render())  # noqa: E731
-        await _until(pilot, lambda: "PRESS" in state() or "RELEASE" in state(), what="a stroke")
-        assert "A (bumps) cut 1" in state()
+        pressed = lambda: (app.bench.trace().direction > 0).any()  # noqa: E731
+        await _until(pilot, lambda: "A (bumps) cut 1" in state() and pressed(), what="a press")
         assert app.bench.mounted_estimate is not None
         await pilot.press("2")
         await _until(pilot, lambda: _reviewing(app), what="cut 1 recorded")
