@@ -59,6 +59,16 @@ def main(argv: list[str]) -> int:
                     f"  {label:<30} {mode:<7} {n:>5} samples: median {med:7.2f} ms "
                     f"(min {min(times) * 1e3:.2f}, max {max(times) * 1e3:.2f}, n={rep}; target {target:g} ms per side) {flag}"
                 )
+    # For information (no target): a profile of sharp corners, which both modes fillet; the
+    # exact mode replaces each fillet by about 30 chords.
+    from station.model.generators import sawtooth
+
+    saw = Mechanism(sawtooth())
+    for mode in modes:
+        for step, n in ((0.2, 51), (0.01, 1001)):
+            rep = args.repeat if n == 51 else max(5, args.repeat // 3)
+            times = _time(lambda: estimate(saw, mode=mode, step_mm=step, fabrication_checks=False), rep)
+            print(f"  {'sawtooth, 8 fillets (info)':<30} {mode:<7} {n:>5} samples: median {statistics.median(times) * 1e3:7.2f} ms")
     # Sanity: the figures are for real curves.
     est = estimate(Mechanism(prof), step_mm=0.2, fabrication_checks=False)
     print(f"  peak {np.max(est.forward_n):.3f} N, {sum(s == 'contact' for s in est.status)}/51 samples in contact")

@@ -6,8 +6,9 @@ Two modes (``docs/estimator.md`` lists every difference):
   (R = 0.3 mm), the sampled 12-level bisection and first-sample contact scan, 3-sample
   averaging of the force ratios, friction 0.2.
 - ``exact`` is the paper's algorithm on the exact geometry: the true first contact between
-  the continuous arm tip and the unrounded profile (moved by ``kerf_mm``), no averaging,
-  friction 0.21 (the paper's text).
+  the continuous arm tip and the cut edge (the profile moved by ``kerf_mm``, its corners
+  filleted like the sandbox's, R = 0.3 mm, or sharp with ``corner_radius_mm=0``), no
+  averaging, friction 0.21 (the paper's text).
 
 Forces are in N, displacements in mm. For each side the spring force is
 ``k_side * deflection``; resolved along the slider with ``ratio_force = sin(phi) * r`` and the
