@@ -238,7 +238,8 @@ class RigClient:
             if ">>>" in text or "CircuitPython" in text:
                 hint = "; this looks like the CircuitPython console (REPL): use the board's other (data) port"
             elif echoes:
-                hint = "; it echoes what it is sent"
+                hint = ("; it echoes what it is sent (a terminal, or the CircuitPython console: "
+                        "use the board's other (data) port)")
             what = f"answered {text!r}" if text else "answered with bytes that are not station frames"
             return NotAStationRigError(f"the device on {port} is not a station rig: it {what}{hint}")
         return RigTimeoutError(

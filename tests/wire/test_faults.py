@@ -172,3 +172,13 @@ def test_stall_shows_as_a_jump_in_device_time(rig_factory):
     ticks = [r[1] for r in rows]
     assert max((b - a) % 2**29 for a, b in zip(ticks, ticks[1:])) >= 390
     assert tracker.stats.missing == 0
+
+
+def test_a_repl_already_echoing_is_named_as_a_console(rig_factory):
+    rig = rig_factory(faults="foreign=repl")
+    for attempt in range(2):  # the first key enters the REPL; from then on it echoes
+        client = RigClient(open_transport(rig.path), reply_timeout_s=0.6, retries=0)
+        with pytest.raises(NotAStationRigError) as info:
+            client.identify()
+        client.close()
+        assert "console" in str(info.value), (attempt, str(info.value))
