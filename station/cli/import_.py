@@ -16,15 +16,16 @@ DISP_UNITS = ("mm", "um", "cm", "m", "in")
 TIME_UNITS = ("s", "ms", "min")
 
 
-def _unit(known: tuple[str, ...]):
-    """An argparse type accepting a unit in any case (``LBF``, ``lbF``)."""
-    by_key = {u.lower(): u for u in known}
+def _unit(kind: str, shown: tuple[str, ...]):
+    """An argparse type accepting any unit the importer knows for ``kind``, in any case
+    (``LBF``, ``lbF``, ``inch``, ``µm``)."""
 
     def parse(text: str) -> str:
-        unit = by_key.get(text.strip().lower().replace("µ", "u"))
-        if unit is None:
-            raise argparse.ArgumentTypeError(f"unknown unit {text!r}; choose from {', '.join(known)}")
-        return unit
+        from station.storage.import_text import known_unit
+
+        if known_unit(text) != kind:
+            raise argparse.ArgumentTypeError(f"unknown unit {text!r}; choose from {', '.join(shown)}")
+        return text.strip()
 
     return parse
 
@@ -39,15 +40,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--runs-dir", help="runs folder (default: from the station config)")
     col = "as named in the file (with or without its unit) or its number, 1 = first"
     parser.add_argument("--force-col", metavar="COL", help=f"force column, {col}")
-    parser.add_argument("--force-unit", type=_unit(FORCE_UNITS), metavar="UNIT",
+    parser.add_argument("--force-unit", type=_unit("force", FORCE_UNITS), metavar="UNIT",
                         help=f"force unit, when the file does not say or says it wrong ({', '.join(FORCE_UNITS)})")
     parser.add_argument("--disp-col", metavar="COL", help=f"displacement column, {col}")
-    parser.add_argument("--disp-unit", type=_unit(DISP_UNITS), metavar="UNIT",
+    parser.add_argument("--disp-unit", type=_unit("disp", DISP_UNITS), metavar="UNIT",
                         help=f"displacement unit, when the file does not say or says it wrong ({', '.join(DISP_UNITS)})")
     parser.add_argument("--contact-col", metavar="COL",
                         help=f"contact (switch) column: 0/1, ON/OFF or true/false; {col} (found by name if omitted)")
     parser.add_argument("--time-col", metavar="COL", help=f"time column, {col} (found by name if omitted)")
-    parser.add_argument("--time-unit", type=_unit(TIME_UNITS), metavar="UNIT",
+    parser.add_argument("--time-unit", type=_unit("time", TIME_UNITS), metavar="UNIT",
                         help=f"time unit, when the file does not say or says it wrong ({', '.join(TIME_UNITS)}; default s)")
     parser.add_argument("--no-contact", action="store_true",
                         help="do not look for a contact column by name (a column the reader took for one is not)")

@@ -101,3 +101,14 @@ def test_force_time_file_is_a_one_line_error_unless_mapped(tmp_path, capsys):
     # Mapped by hand (here: time as the x axis, for the sake of the test) it imports.
     assert main(["import", str(src), "--disp-col", "Latest: Time (s)", "--disp-unit", "mm",
                  "--runs-dir", str(tmp_path)]) == 0
+
+
+def test_cli_unit_and_contact_options(tmp_path, capsys):
+    src = IMPORTS / "keyswitch_contact.csv"
+    assert main(["import", str(src), "--no-contact", "--disp-unit", "MM", "--force-unit", "GF",
+                 "--runs-dir", str(tmp_path)]) == 0
+    run = load_run(capsys.readouterr().out.strip().splitlines()[-1])
+    assert not run.meta["has_contact"]
+    assert run.data["force_n"].max() == pytest.approx(EXPECTED[src.name]["peak_force_n"], abs=1e-9)
+    assert main(["import", str(src), "--disp-unit", "furlong", "--runs-dir", str(tmp_path)]) == 2
+    assert "unknown unit 'furlong'" in capsys.readouterr().err
