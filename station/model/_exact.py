@@ -1,10 +1,10 @@
 """The exact-geometry contact: the true first contact of the rotating arm tip with the profile.
 
 The tip is the continuous polyline tip_start -> apex -> tip_end. The profile is the cut
-edge: the polyline (optionally eroded by the laser kerf) with its corners filleted like the
-sandbox's (R = 0.3 mm; :func:`~station.model._path.fillet_corners`, without the sandbox's
-index-shift quirk), or sharp with ``corner_radius_mm=0``; it is closed toward -u like the
-sandbox's region. Fillets are replaced by chords within 0.1 um of the cubic. Coming down
+edge: the polyline with its corners filleted like the sandbox's (R = 0.3 mm;
+:func:`~station.model._path.fillet_corners`, without the sandbox's index-shift quirk), or
+sharp with ``corner_radius_mm=0``, then eroded by the laser kerf; it is closed toward -u like
+the sandbox's region. Fillets are replaced by chords within 0.1 um of the cubic. Coming down
 from 20 deg, the arm first touches the profile at the largest angle at which a tip vertex lies
 on a profile chord, or a profile vertex on a tip segment; both events are circle-segment
 intersections solved in closed form, vectorised over all displacements and the chords within
@@ -18,6 +18,10 @@ import numpy as np
 from station.model._path import EXTENSION_MM, ROUND_R_MM, CubicPath, fillet_corners, flatten_monotone
 from station.model._sandbox import CONTACT, EXCEED, NO_CONTACT, Contact
 from station.model.geometry import Arm, rotate
+
+
+#: Chords of a filleted edge before the kerf erodes it (each turns by at most about 1 deg).
+KERF_CHORD_TOL_MM = 1e-5
 
 
 def kerf_offset(points: np.ndarray, kerf_mm: float) -> np.ndarray:
@@ -92,11 +96,15 @@ def exact_contact(
 ) -> Contact:
     """The true first contact for a (u, s) polyline at displacements ``d_mm`` (mm).
 
-    ``kerf_mm`` erodes the edge toward -u first; ``corner_radius_mm`` then fillets its
-    corners (0: sharp corners, the bare polyline).
+    ``corner_radius_mm`` fillets the polyline's corners (0: sharp corners, the bare
+    polyline); ``kerf_mm`` then erodes that edge toward -u.
     """
-    cut = kerf_offset(np.asarray(profile_points, dtype=float), kerf_mm)
-    path = fillet_corners(cut, corner_radius_mm)
+    path = fillet_corners(np.asarray(profile_points, dtype=float), corner_radius_mm)
+    if kerf_mm > 0:
+        # The designed (filleted) edge, moved inward by the kerf: the offset of a fillet is no
+        # cubic, so the eroded edge is a polyline of fine chords (their own tangents).
+        fine = flatten_monotone(path, KERF_CHORD_TOL_MM)[0] if not path.straight.all() else path.flatten()
+        path = CubicPath.polyline(kerf_offset(fine, kerf_mm))
     pts, chord_k, chord_t0, chord_t1 = flatten_monotone(path)
     d_mm = np.asarray(d_mm, dtype=float)
     n_d = len(d_mm)

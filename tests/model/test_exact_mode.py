@@ -128,3 +128,15 @@ def test_corner_radius_is_an_exact_mode_option():
     b = estimate(mech, average=False, fabrication_checks=False)
     np.testing.assert_array_equal(a.sides["left"].angle_deg, b.sides["left"].angle_deg)
     assert not np.array_equal(a.forward_n, b.forward_n)
+
+
+@pytest.mark.parametrize("name", ["sawtooth", "triangle", "notch"])
+def test_the_kerf_erodes_the_filleted_edge_continuously(name):
+    # Fillet first, then erode: a vanishing kerf gives the unkerfed curve (crests and valleys
+    # keep their fillets), and a real one lowers every crest.
+    prof = generators.GENERATORS[name]()
+    plain = estimate(Mechanism(prof, base_spring=False), mode="exact", fabrication_checks=False)
+    tiny = estimate(Mechanism(prof, base_spring=False, kerf_mm=1e-6), mode="exact", fabrication_checks=False)
+    assert _rms_pct(tiny.forward_n, plain.forward_n) < 0.5
+    cut = estimate(Mechanism(prof, base_spring=False, kerf_mm=0.1), mode="exact", fabrication_checks=False)
+    assert cut.sides["left"].deflection_mm.max() < plain.sides["left"].deflection_mm.max() - 0.05
