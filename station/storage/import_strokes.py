@@ -8,9 +8,9 @@ stands still between counts), so it is split offline instead:
 - the turning points are the extremes of a zigzag with a hysteresis ``h`` chosen from the data
   (1.5 counts of the displacement resolution, 1 % of the travel, or 8 × the noise, whichever
   is largest), so resolution steps and jitter never make a turn;
-- a stroke turns at the middle of its dwell at the extreme (the samples that read the same
-  value): the convention of the key-switch force-curve community (press before the middle of the
-  bottom-out dwell, release from it on);
+- a hold at a turn stays with the stroke that reached it: a release starts right after the
+  last sample at the bottom (the rule :func:`station.model.curves.refine_turns` applies to
+  live runs, so imported and recorded runs split alike);
 - rest is the time spent at a low turning point (within half a count, or 3 × the noise)
   before, between and after the cycles; a press starts at its last rest sample and a release
   ends at its first.
@@ -38,7 +38,7 @@ class StrokeSplit:
     cycles: int
     hysteresis_mm: float
     turns: tuple[int, ...]
-    """Sample index of every turn (alternating low and high)."""
+    """Where each stroke's segment starts (alternating low and high turns)."""
 
 
 def resolution_mm(disp_mm: np.ndarray) -> float:
@@ -118,16 +118,12 @@ def _drop_wobbles(x: np.ndarray, turns: list[int], kinds: list[int]) -> tuple[li
     return turns, kinds
 
 
-def _dwell_middle(x: np.ndarray, i: int, lo: int, hi: int, tol: float) -> int:
-    """The middle of the run of samples around ``i`` (within ``lo..hi``) that stay within
-    ``tol`` of ``x[i]``."""
-    a = i
-    while a - 1 >= lo and abs(x[a - 1] - x[i]) <= tol:
-        a -= 1
-    b = i
-    while b + 1 <= hi and abs(x[b + 1] - x[i]) <= tol:
-        b += 1
-    return (a + b + 1) // 2
+def _dwell_end(x: np.ndarray, i: int, hi: int, tol: float) -> int:
+    """The last sample from ``i`` up to ``hi`` (the next turn) that reads the extreme
+    ``x[i]`` (within ``tol``): the end of a hold at a turning point, even if a count flickers
+    during the hold."""
+    at = np.flatnonzero(np.abs(x[i:hi + 1] - x[i]) <= tol)
+    return i + int(at[-1])
 
 
 def split_strokes(disp_mm: np.ndarray) -> StrokeSplit:
@@ -149,17 +145,20 @@ def split_strokes(disp_mm: np.ndarray) -> StrokeSplit:
     turns, kinds = _drop_wobbles(x, *_zigzag(x, h))
     if len(turns) < 2:
         return StrokeSplit(direction, stroke, 0, h, tuple(turns))
-    # Move each turn to the middle of its dwell.
-    mids = []
+    # A hold at a turn stays with the stroke that reached it: a release starts right after the
+    # last sample at the bottom, a press at the last sample of the rest before it.
+    starts = []
     for k, t in enumerate(turns):
-        lo = turns[k - 1] if k > 0 else 0
         hi = turns[k + 1] if k + 1 < len(turns) else n - 1
-        mids.append(_dwell_middle(x, t, lo, hi, tol) if 0 < k < len(turns) - 1 else t)
+        if 0 < k < len(turns) - 1:
+            end = _dwell_end(x, t, hi, tol)
+            t = end + 1 if kinds[k] == 1 else end
+        starts.append(t)
     number = 0
     cycles = 0
     last_press = 0
     for k in range(len(turns) - 1):
-        a, b = mids[k], mids[k + 1]
+        a, b = starts[k], starts[k + 1]
         rising = kinds[k] == -1
         seg = np.arange(a, b + (1 if k == len(turns) - 2 else 0))
         if seg.size == 0:
@@ -184,4 +183,4 @@ def split_strokes(disp_mm: np.ndarray) -> StrokeSplit:
             last = min(len(moving) - int(np.argmax(moving[::-1])) + 1, len(moving))
             direction[seg[:last]] = RELEASE
             stroke[seg] = number
-    return StrokeSplit(direction, stroke, cycles, h, tuple(mids))
+    return StrokeSplit(direction, stroke, cycles, h, tuple(starts))

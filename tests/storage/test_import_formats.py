@@ -31,8 +31,8 @@ def test_sample_count_peak_and_format(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_press_release_split(name):
-    """Press starts at the last rest sample before the stand moves and turns to release at the
-    middle of the bottom dwell (the key-switch community's convention); the split does not lag."""
+    """Press starts at the last rest sample before the stand moves and turns to release right
+    after the bottom hold (the hold stays with the press, as for live runs); no lag."""
     truth = EXPECTED[name]
     data = parse_fd_csv(IMPORTS / name)
     assert int(np.flatnonzero(data.direction == -1)[0]) == truth["turn_index"]

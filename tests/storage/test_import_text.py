@@ -111,7 +111,7 @@ def test_split_slow_quantised_stroke_has_no_rests_inside():
     changes = [(int(i), int(split.direction[i])) for i in np.flatnonzero(np.diff(split.direction)) + 1]
     assert split.cycles == 1 and [c[1] for c in changes] == [1, -1, 0]
     top = np.flatnonzero(d == d.max())
-    assert changes[1][0] == (top[0] + top[-1] + 1) // 2
+    assert changes[1][0] == top[-1] + 1  # the hold at the bottom stays with the press
 
 
 def test_contact_as_a_voltage_level_and_as_words(tmp_path):

@@ -76,14 +76,13 @@ def record(rate_sps, travel_mm, speed_mm_s, cycles, kind, seed, k=0.5) -> Stroke
 
 
 def turn_index(d_mm: np.ndarray) -> int:
-    """The middle of the first bottom dwell (the samples at the largest displacement of the
-    first cycle): where the key-switch community splits press from release."""
+    """The first sample after the first bottom hold (the samples at the largest displacement
+    of the first cycle): the hold stays with the press."""
     top = float(d_mm.max())
     first = int(np.flatnonzero(d_mm == top)[0])
-    last = first
-    while last + 1 < d_mm.size and d_mm[last + 1] == top:
-        last += 1
-    return (first + last + 1) // 2
+    low = np.flatnonzero(d_mm[first:] <= d_mm.min())  # back at rest: the end of the cycle
+    end = first + (int(low[0]) if low.size else d_mm.size - first)
+    return first + int(np.flatnonzero(d_mm[first:end] == top)[-1]) + 1
 
 
 def truth(name: str, d_mm, f_n, phase, contact=None, cycles: int = 1, **extra) -> dict:
