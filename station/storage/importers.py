@@ -15,7 +15,7 @@ where their descriptions come from):
   is read and the run says so), an optional contact column (0/1, ON/OFF, true/false).
 
 Press and release are found from the displacement of the whole recording
-(:mod:`station.storage.import_strokes`: turns at the middle of each dwell). Forces or
+(:mod:`station.storage.import_strokes`; a hold at the bottom stays with the press). Forces or
 displacements that are mostly negative (compression reported negative) are flipped so that
 pressing is positive, and the run says so.
 """
