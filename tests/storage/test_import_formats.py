@@ -35,11 +35,11 @@ def test_press_release_split(name):
     after the bottom hold (the hold stays with the press, as for live runs); no lag."""
     truth = EXPECTED[name]
     data = parse_fd_csv(IMPORTS / name)
-    assert int(np.flatnonzero(data.direction == -1)[0]) == truth["turn_index"]
+    assert int(np.flatnonzero(data.direction == -1)[0]) == truth["first_release_index"]
     first_press = int(np.flatnonzero(data.direction == 1)[0])
     leaves_band = int(np.flatnonzero(data.disp_mm > 0.02 * truth["travel_mm"])[0])
     assert truth["press_start_index"] - 1 <= first_press <= leaves_band
-    assert np.all(data.direction[first_press:truth["turn_index"]] == 1)
+    assert np.all(data.direction[first_press:truth["first_release_index"]] == 1)
 
 
 @pytest.mark.parametrize("name", NAMES)

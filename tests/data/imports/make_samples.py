@@ -90,7 +90,7 @@ def truth(name: str, d_mm, f_n, phase, contact=None, cycles: int = 1, **extra) -
     ipk = int(np.argmax(f_n))
     out = {"file": name, "n_samples": int(d_mm.size), "peak_force_n": float(f_n[ipk]),
            "peak_disp_mm": float(d_mm[ipk]), "travel_mm": float(d_mm.max()), "cycles": cycles,
-           "turn_index": turn_index(d_mm), "press_start_index": int(np.flatnonzero(d_mm > 0)[0]),
+           "first_release_index": turn_index(d_mm), "press_start_index": int(np.flatnonzero(d_mm > 0)[0]),
            "mm_per_sample": float(np.max(np.abs(np.diff(d_mm)))), **extra}
     if contact is not None:
         c = np.asarray(contact)
