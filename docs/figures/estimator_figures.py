@@ -133,8 +133,28 @@ def comparison_table() -> str:
     return "\n".join(rows)
 
 
+def double_table() -> str:
+    """The same for symmetric double-sided sliders (press / release)."""
+    rows = [
+        "| profile (symmetric, double) | base spring | exact, mu 0.2 | exact, mu 0.2, averaged |",
+        "|---|---|---|---|",
+    ]
+    for name in ("triangle", "sawtooth", "wave"):
+        for base in (False, True):
+            mech = Mechanism(generators.GENERATORS[name](), symmetric=True, base_spring=base)
+            sb = estimate(mech, fabrication_checks=False)
+            cells = []
+            for kw in ({"friction": 0.2}, {"friction": 0.2, "average": True}):
+                ex = estimate(mech, mode="exact", fabrication_checks=False, **kw)
+                cells.append(f"{_rms_pct(ex.forward_n, sb.forward_n):.1f} / {_rms_pct(ex.reverse_n, sb.reverse_n):.1f}")
+            rows.append(f"| {name} | {'on' if base else 'off'} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 if __name__ == "__main__":
     curves_figure()
     rounding_figure()
     parting_figure()
     print(comparison_table())
+    print()
+    print(double_table())
