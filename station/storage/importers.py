@@ -34,6 +34,7 @@ from station.storage import layout
 from station.storage.import_layout import (
     Column,
     ImportOptions,
+    Layout,
     data_block_start,
     find_layout,
     split_name,
@@ -188,53 +189,41 @@ def _even_times(time_s: np.ndarray) -> tuple[np.ndarray, float] | None:
     return time_s[0] + dt * np.arange(time_s.size), resolution
 
 
-def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> ImportedData:
-    """Parse an FD export into station units (see the module docstring)."""
-    path = Path(path)
-    text, encoding = read_text(path)
-    lines = text.splitlines()
-    delim = sniff_delimiter(lines)
-    rows, line_nos = table_rows(text, delim)
-    decimal_comma = uses_decimal_comma(rows, delim)
-    try:
-        data_start = data_block_start(rows, decimal_comma)
-        lay = find_layout(rows, data_start, opts, decimal_comma)
-    except ImportFormatError as exc:
-        raise ImportFormatError(f"{path.name}: {exc}") from None
-    notes = list(lay.notes)
-    pre = lay.preamble
+@dataclass(frozen=True)
+class _Values:
+    """The numbers read from the data rows, in N, mm and s (time NaN where unreadable)."""
 
-    def static_unit(col: Column | None, option: str | None) -> str | None:
-        if col is None:
-            return None
-        return option or col.unit
+    force_n: np.ndarray
+    disp_mm: np.ndarray
+    time_s: np.ndarray
+    contact: np.ndarray
+    skipped: tuple[int, ...]
+    """Line numbers of data rows without a force or displacement number."""
+    units_seen: dict
+    """Per-row units met, for the provenance: {"force": {...}, "displacement": {...}}."""
 
-    f_unit = static_unit(lay.force, opts.force_unit)
-    d_unit = static_unit(lay.disp, opts.disp_unit)
-    t_unit = static_unit(lay.time, opts.time_unit)
-    try:
-        f_scale = _scale(f_unit, FORCE_UNITS_N, "force", "--force-unit") if f_unit else None
-        d_scale = _scale(d_unit, DISP_UNITS_MM, "displacement", "--disp-unit") if d_unit else None
-    except ImportFormatError as exc:
-        raise ImportFormatError(f"{path.name}: {exc}") from None
-    t_scale = 1.0
-    if t_unit and unit_key(t_unit) in TIME_UNITS_S:
-        t_scale = TIME_UNITS_S[unit_key(t_unit)]
-    elif t_unit and opts.time_unit is None:
-        # Time only orders the samples; an unknown unit must not stop an FD import.
-        notes.append(f"time unit {t_unit!r} not understood: clock times and numbers read as s")
-    if lay.time is not None and t_unit is None and lay.time.key.endswith("ms"):
-        t_scale = 1e-3
+
+def _read_values(rows: list[list[str]], line_nos: list[int], lay: Layout, scales: dict,
+                 decimal_comma: bool, name: str) -> _Values:
+    """Force, displacement, time and contact from every data row. A row without a force or a
+    displacement number is skipped and counted; a bad unit or contact value is an error naming
+    its line."""
     fi, di = lay.force.index, lay.disp.index
     ti = lay.time.index if lay.time is not None else None
     ci = lay.contact.index if lay.contact is not None else None
     fu, du = lay.unit_cols.get(fi), lay.unit_cols.get(di)
-
     force, disp, times, contact = [], [], [], []
     units_seen: dict[str, set[str]] = {"force": set(), "displacement": set()}
     skipped: list[int] = []
-    body = range(lay.data_start, len(rows))
-    for r in body:
+
+    def row_scale(row, unit_col, glued, fixed, table, what, option):
+        if fixed is not None:
+            return fixed
+        unit = row[unit_col] if unit_col is not None and unit_col < len(row) and row[unit_col].strip() else glued
+        units_seen[what].add(str(unit))
+        return _scale(unit, table, what, option)
+
+    for r in range(lay.data_start, len(rows)):
         row = rows[r]
         if not any(cell.strip() for cell in row):
             continue
@@ -245,64 +234,97 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
         except (ValueError, IndexError):
             skipped.append(line)
             continue
-        try:
-            fs = f_scale
-            if fs is None:
-                unit = row[fu] if fu is not None and fu < len(row) and row[fu].strip() else f_glued
-                fs = _scale(unit, FORCE_UNITS_N, "force", "--force-unit")
-                units_seen["force"].add(str(unit))
-            ds = d_scale
-            if ds is None:
-                unit = row[du] if du is not None and du < len(row) and row[du].strip() else d_glued
-                ds = _scale(unit, DISP_UNITS_MM, "displacement", "--disp-unit")
-                units_seen["displacement"].add(str(unit))
-            c = _contact(row[ci]) if ci is not None and ci < len(row) else 0
-        except ImportFormatError as exc:
-            raise ImportFormatError(f"{path.name}, line {line}: {exc}") from None
         if not (math.isfinite(f) and math.isfinite(d)):
             skipped.append(line)
             continue
-        t = parse_time_s(row[ti], decimal_comma) * t_scale if ti is not None and ti < len(row) else math.nan
+        try:
+            fs = row_scale(row, fu, f_glued, scales["force"], FORCE_UNITS_N, "force", "--force-unit")
+            ds = row_scale(row, du, d_glued, scales["disp"], DISP_UNITS_MM, "displacement", "--disp-unit")
+            c = _contact(row[ci]) if ci is not None and ci < len(row) else 0.0
+        except ImportFormatError as exc:
+            raise ImportFormatError(f"{name}, line {line}: {exc}") from None
+        t = parse_time_s(row[ti], decimal_comma) * scales["time"] if ti is not None and ti < len(row) else math.nan
         force.append(f * fs)
         disp.append(d * ds)
         times.append(t)
         contact.append(c)
     if len(force) < 2:
         where = f" (first unreadable: line {skipped[0]})" if skipped else ""
-        raise ImportFormatError(f"{path.name}: fewer than 2 rows of force and displacement numbers{where}")
+        raise ImportFormatError(f"{name}: fewer than 2 rows of force and displacement numbers{where}")
     if len(skipped) > max(5, 0.2 * (len(force) + len(skipped))):
         raise ImportFormatError(
-            f"{path.name}, line {skipped[0]}: {len(skipped)} of {len(force) + len(skipped)} data rows "
+            f"{name}, line {skipped[0]}: {len(skipped)} of {len(force) + len(skipped)} data rows "
             f"have no number in the force ({lay.force.name!r}) or displacement ({lay.disp.name!r}) column")
+    return _Values(np.asarray(force), np.asarray(disp), np.asarray(times), np.asarray(contact),
+                   tuple(skipped), units_seen)
 
-    force_n = np.asarray(force)
-    disp_mm = np.asarray(disp)
+
+def _press_positive(force_n: np.ndarray, disp_mm: np.ndarray, notes: list[str]
+                    ) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Force and displacement with pressing positive, and what was done to each."""
+    sign = {"force": "as in file", "displacement": "as in file"}
+    if _mostly_negative(force_n):
+        force_n = -force_n
+        sign["force"] = "flipped"
+        notes.append("force sign flipped (compression negative in the file)")
+    if _mostly_negative(disp_mm - disp_mm[0]):
+        sign["displacement"] = "flipped"
+        if abs(disp_mm[0]) <= 0.05 * float(np.ptp(disp_mm)):
+            disp_mm = -disp_mm
+            notes.append("displacement sign flipped (pressing negative in the file)")
+        else:  # an absolute position that falls while pressing: travel from the start
+            start_mm = float(disp_mm[0])
+            disp_mm = start_mm - disp_mm
+            notes.append(f"displacement flipped and measured from the first sample "
+                         f"({start_mm:g} mm in the file; it falls while pressing)")
+    return force_n, disp_mm, sign
+
+
+def _time_scale(unit: str | None, given: bool, notes: list[str]) -> float:
+    """Seconds per unit of the time column (1 when it gives none)."""
+    if unit and unit_key(unit) in TIME_UNITS_S:
+        return TIME_UNITS_S[unit_key(unit)]
+    if unit and not given:
+        # Time only orders the samples; an unknown unit must not stop an FD import.
+        notes.append(f"time unit {unit!r} not understood: clock times and numbers read as s")
+    return 1.0
+
+
+def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> ImportedData:
+    """Parse an FD export into station units (see the module docstring)."""
+    path = Path(path)
+    text, encoding = read_text(path)
+    lines = text.splitlines()
+    delim = sniff_delimiter(lines)
+    rows, line_nos = table_rows(text, delim)
+    decimal_comma = uses_decimal_comma(rows, delim)
+    try:
+        lay = find_layout(rows, data_block_start(rows, decimal_comma), opts, decimal_comma)
+        f_unit = opts.force_unit or lay.force.unit
+        d_unit = opts.disp_unit or lay.disp.unit
+        scales = {
+            "force": _scale(f_unit, FORCE_UNITS_N, "force", "--force-unit") if f_unit else None,
+            "disp": _scale(d_unit, DISP_UNITS_MM, "displacement", "--disp-unit") if d_unit else None,
+        }
+    except ImportFormatError as exc:
+        raise ImportFormatError(f"{path.name}: {exc}") from None
+    notes = list(lay.notes)
+    t_unit = (opts.time_unit or lay.time.unit) if lay.time is not None else None
+    scales["time"] = _time_scale(t_unit, opts.time_unit is not None, notes)
+    values = _read_values(rows, line_nos, lay, scales, decimal_comma, path.name)
+    force_n, disp_mm = values.force_n, values.disp_mm
     if np.ptp(disp_mm) == 0:
         raise ImportFormatError(
             f"{path.name}: the displacement ({lay.disp.name!r}) never changes ({disp_mm[0]:g} mm): "
             f"a force-time recording without a stand's travel; map another column with --disp-col")
     sign = {"force": "as in file", "displacement": "as in file"}
     if opts.auto_sign:
-        if _mostly_negative(force_n):
-            force_n = -force_n
-            sign["force"] = "flipped"
-            notes.append("force sign flipped (compression negative in the file)")
-        if _mostly_negative(disp_mm - disp_mm[0]):
-            sign["displacement"] = "flipped"
-            if abs(disp_mm[0]) <= 0.05 * float(np.ptp(disp_mm)):
-                disp_mm = -disp_mm
-                notes.append("displacement sign flipped (pressing negative in the file)")
-            else:  # an absolute position that falls while pressing: travel from the start
-                start_mm = float(disp_mm[0])
-                disp_mm = start_mm - disp_mm
-                notes.append(f"displacement flipped and measured from the first sample "
-                             f"({start_mm:g} mm in the file; it falls while pressing)")
-    time_s = _times(np.asarray(times), lay.time, pre, opts, notes)
+        force_n, disp_mm, sign = _press_positive(force_n, disp_mm, notes)
+    time_s = _times(values.time_s, lay.time, lay.preamble, opts, notes)
     split = split_strokes(disp_mm)
-    contact_states = None
-    if ci is not None:
-        contact_states = _active_high(_contact_states(np.asarray(contact, dtype=float), notes),
-                                      disp_mm, notes)
+    contact = None
+    if lay.contact is not None:
+        contact = _active_high(_contact_states(values.contact.astype(float), notes), disp_mm, notes)
 
     def described(col: Column | None, unit: str | None, seen: set[str] | None = None) -> dict | None:
         if col is None:
@@ -311,19 +333,17 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
         return {"column": col.name, "number": col.index + 1, "unit": shown}
 
     columns = {
-        "force": described(lay.force, f_unit, units_seen["force"]),
-        "displacement": described(lay.disp, d_unit, units_seen["displacement"]),
+        "force": described(lay.force, f_unit, values.units_seen["force"]),
+        "displacement": described(lay.disp, d_unit, values.units_seen["displacement"]),
         "time": described(lay.time, t_unit or ("s" if lay.time else None)),
         "contact": described(lay.contact, None),
     }
+    header_end = line_nos[lay.header] if lay.header is not None else line_nos[lay.data_start] - 1
     return ImportedData(
-        time_s=time_s, force_n=force_n, disp_mm=disp_mm,
-        contact=contact_states,
+        time_s=time_s, force_n=force_n, disp_mm=disp_mm, contact=contact,
         direction=split.direction, stroke=split.stroke, cycles=split.cycles,
-        source_format=lay.fmt,
-        header_lines=tuple(lines[:line_nos[lay.header] if lay.header is not None
-                                 else line_nos[data_start] - 1][-40:]),
-        notes=tuple(notes), skipped_rows=len(skipped), encoding=encoding, delimiter=delim,
+        source_format=lay.fmt, header_lines=tuple(lines[:header_end][-40:]),
+        notes=tuple(notes), skipped_rows=len(values.skipped), encoding=encoding, delimiter=delim,
         decimal_comma=decimal_comma, columns=columns, sign=sign,
     )
 
