@@ -201,6 +201,12 @@ class _Values:
     """Line numbers of data rows without a force or displacement number."""
     units_seen: dict
     """Per-row units met, for the provenance: {"force": {...}, "displacement": {...}}."""
+    ragged: int = 0
+    """Rows whose force and displacement cells are both empty (a longer run beside this one)."""
+
+
+def _blank(row: list[str], index: int) -> bool:
+    return index >= len(row) or not row[index].strip()
 
 
 def _read_values(rows: list[list[str]], line_nos: list[int], lay: Layout, scales: dict,
@@ -215,6 +221,7 @@ def _read_values(rows: list[list[str]], line_nos: list[int], lay: Layout, scales
     force, disp, times, contact = [], [], [], []
     units_seen: dict[str, set[str]] = {"force": set(), "displacement": set()}
     skipped: list[int] = []
+    ragged = 0
 
     def row_scale(row, unit_col, glued, fixed, table, what, option):
         if fixed is not None:
@@ -228,6 +235,9 @@ def _read_values(rows: list[list[str]], line_nos: list[int], lay: Layout, scales
         if not any(cell.strip() for cell in row):
             continue
         line = line_nos[r]
+        if _blank(row, fi) and _blank(row, di):
+            ragged += 1  # past the end of this run; another run side by side goes on
+            continue
         try:
             f, f_glued = parse_number(row[fi], decimal_comma)
             d, d_glued = parse_number(row[di], decimal_comma)
@@ -256,7 +266,7 @@ def _read_values(rows: list[list[str]], line_nos: list[int], lay: Layout, scales
             f"{name}, line {skipped[0]}: {len(skipped)} of {len(force) + len(skipped)} data rows "
             f"have no number in the force ({lay.force.name!r}) or displacement ({lay.disp.name!r}) column")
     return _Values(np.asarray(force), np.asarray(disp), np.asarray(times), np.asarray(contact),
-                   tuple(skipped), units_seen)
+                   tuple(skipped), units_seen, ragged)
 
 
 def _press_positive(force_n: np.ndarray, disp_mm: np.ndarray, notes: list[str]
@@ -313,6 +323,8 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
     scales["time"] = _time_scale(t_unit, opts.time_unit is not None, notes)
     values = _read_values(rows, line_nos, lay, scales, decimal_comma, path.name)
     force_n, disp_mm = values.force_n, values.disp_mm
+    if values.ragged:
+        notes.append(f"{values.ragged} rows after this run's last sample (a longer run beside it) ignored")
     if np.ptp(disp_mm) == 0:
         raise ImportFormatError(
             f"{path.name}: the displacement ({lay.disp.name!r}) never changes ({disp_mm[0]:g} mm): "

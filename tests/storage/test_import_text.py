@@ -177,3 +177,21 @@ def test_full_width_japanese_headers(tmp_path):
     data = parse_fd_csv(src)
     assert data.encoding == "shift_jis" and data.force_n.max() == pytest.approx(0.9)
     assert data.columns["force"]["unit"] == "N" and data.columns["displacement"]["unit"] == "mm"
+
+
+def test_side_by_side_tests_of_different_length(tmp_path):
+    """Mecmesin Emperor style: tests side by side, four columns each, the second longer."""
+    short = [0, 1, 2, 1, 0]
+    long = [0, 1, 2, 3, 4, 5, 6, 5, 4, 3, 2, 1, 0] * 3
+    lines = ["Emperor export", "", "Test 1,,,,Test 2,,,",
+             "Load (N),Distance (mm),Time (min),Event,Load (N),Distance (mm),Time (min),Event"]
+    for i, d in enumerate(long):
+        first = f"{short[i] * 0.5},{short[i]},{i / 600:.4f},0" if i < len(short) else ",,,"
+        lines.append(f"{first},{d * 0.5},{d},{i / 600:.4f},0")
+    src = tmp_path / "emperor.csv"
+    src.write_text("\n".join(lines) + "\n")
+    data = parse_fd_csv(src)
+    assert len(data.force_n) == len(short) and data.skipped_rows == 0
+    assert any("longer run" in n for n in data.notes) and any("several force" in n for n in data.notes)
+    second = parse_fd_csv(src, ImportOptions(force_col="5", disp_col="6", time_col="7"))
+    assert len(second.force_n) == len(long) and second.cycles == 3
