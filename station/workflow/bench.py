@@ -22,6 +22,8 @@ from station.errors import StationError, TransportError
 from station.workflow.readings import Readout, RecordResult, Trace
 
 TARE_WINDOW_S = 0.4
+#: after a mount, readings this recent (s) may still predate it (one read of the stream)
+MOUNT_SETTLE_S = 0.35
 CAPTURE_WINDOW_S = 0.5
 #: standard gravity (m/s²): a known mass in grams weighs mass / 1000 × g newtons
 STANDARD_GRAVITY = 9.80665
@@ -70,6 +72,8 @@ class Bench:
         self._closing = False
         self._last_trace: Trace | None = None
         """The last recording, shown until the next mount (review looks at it)."""
+        self._mounted_mark: int | None = None
+        """The monitor's sample count when the sample was mounted (where the tare looks)."""
 
     # -- connection ---------------------------------------------------------------------------
     @property
@@ -199,14 +203,24 @@ class Bench:
             monitor.stop()
             self._lost = self._lost or monitor.lost
 
-    def _window(self, seconds: float) -> np.ndarray:
-        """The next ``seconds`` of monitored samples (rig time) as an (n, 7) array."""
+    def _frames_per_s(self) -> float:
+        """Samples per second of rig time, as measured (the supply channel is decimated, so
+        fewer than the ADC rate), or a guess before the first measurement."""
+        monitor = self._monitor
+        scale = getattr(self.virtual, "time_scale", 1.0) if self.virtual is not None else 1.0
+        if monitor is not None and monitor.rate_sps > 0:
+            return monitor.rate_sps / scale
+        return self.rate_sps / 2
+
+    def _window(self, seconds: float, since: int | None = None) -> np.ndarray:
+        """``seconds`` of monitored samples (rig time) as an (n, 7) array: the next ones, or
+        the first ones after the mark ``since``."""
         monitor = self._monitor
         if not self.connected or monitor is None:
             raise TransportError("the rig is not connected; connect it on the Rig screen (1)")
         scale = getattr(self.virtual, "time_scale", 1.0) if self.virtual is not None else 1.0
-        n_wanted = max(10, int(seconds * self.rate_sps * 0.9))
-        return monitor.window(n_wanted, seconds / scale + 2.0)
+        n_wanted = max(10, int(seconds * self._frames_per_s()))
+        return monitor.window(n_wanted, seconds / scale + 2.0, since=since)
 
     # -- snapshots ----------------------------------------------------------------------------
     def readout(self) -> Readout:
@@ -261,7 +275,13 @@ class Bench:
         """Zero the force from a quiet window; CalibrationError if the signal is not quiet."""
         from station.acquire.calibration import tare
 
-        window = self._window(TARE_WINDOW_S)
+        # The quiet moment is the one right after the sample was mounted (the technician's
+        # Enter); later the hand may already be pressing.
+        since, self._mounted_mark = self._mounted_mark, None
+        if since is not None:
+            # skip what was already on its way when the sample was mounted
+            since += int(MOUNT_SETTLE_S * self._frames_per_s())
+        window = self._window(TARE_WINDOW_S, since=since)
         untared = window[:, 0] + self._calibration.tare_n
         result = tare(untared)
         self._set_calibration(self._calibration.with_tare(result.offset_n))
@@ -340,6 +360,7 @@ class Bench:
         """The sample is on the rig. On the virtual rig this swaps in that cut's physics."""
         if self.virtual is not None:
             self.virtual.mount_mechanism(spec.build(plan.base_dir), spec.label, cut, plan.cycles)
+        self._mark_mount()
         self._last_trace = None
         self.mounted_label = f"{spec.label} ({spec.name}) cut {cut}"
         self.mounted_estimate = self._estimates.get(spec.label)
@@ -347,9 +368,14 @@ class Bench:
     def mount_spring(self, variant, sample: int) -> None:
         if self.virtual is not None:
             self.virtual.mount_spring(variant, sample)
+        self._mark_mount()
         self._last_trace = None
         self.mounted_label = f"{variant.label}, sample {sample}"
         self.mounted_estimate = None
+
+    def _mark_mount(self) -> None:
+        monitor = self._monitor
+        self._mounted_mark = monitor.received if monitor is not None else None
 
     # -- recording ----------------------------------------------------------------------------
     def record(self, runner, step, stop: threading.Event) -> RecordResult:

@@ -85,16 +85,24 @@ class Monitor:
                 self._received += len(rows)
         return len(rows)
 
-    def window(self, n_samples: int, timeout_s: float) -> np.ndarray:
-        """The next ``n_samples`` rows to arrive, as an (n, 7) array of MONITOR_COLUMNS."""
+    @property
+    def received(self) -> int:
+        """Rows received so far: a mark for :meth:`window` (``since``)."""
+        return self._received
+
+    def window(self, n_samples: int, timeout_s: float, since: int | None = None) -> np.ndarray:
+        """``n_samples`` rows as an (n, 7) array of MONITOR_COLUMNS: the first ones received
+        after the mark ``since`` (still in memory), else the next ones to arrive."""
         deadline = time.monotonic() + timeout_s
-        start = self._received
+        start = self._received if since is None else since
         while self._received - start < n_samples and time.monotonic() < deadline:
             if self.lost:
                 raise TransportError(f"the rig stopped answering: {self.lost}")
             time.sleep(0.02)
         with self._lock:
-            rows = list(self._ring)[-n_samples:]
+            rows = list(self._ring)
+            held = min(len(rows), self._received - start)  # rows received since the mark
+            rows = rows[len(rows) - held:][:n_samples] if held > 0 else rows[-n_samples:]
         if len(rows) < 10:
             raise DeviceError("no samples are arriving from the rig; check the cable, then reconnect")
         return np.array(rows, dtype=float)
