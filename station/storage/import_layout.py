@@ -71,11 +71,20 @@ class Column:
 
 
 
+def _split_spaces(line: str) -> list[str]:
+    """A space-aligned line: words of a text line (a column row such as ``Time (s)   Force (N)``)
+    are kept together when columns are two or more spaces apart."""
+    wide = re.split(r"\s{2,}", line.strip())
+    if len(wide) >= 2 and any(ch.isalpha() for ch in line):
+        return wide
+    return line.split()
+
+
 def table_rows(text: str, delimiter: str) -> tuple[list[list[str]], list[int]]:
     """Cells of every row and the (1-based) line number each row starts on."""
     lines = text.splitlines()
     if delimiter == " ":
-        return [line.split() for line in lines], list(range(1, len(lines) + 1))
+        return [_split_spaces(line) for line in lines], list(range(1, len(lines) + 1))
     reader = csv.reader(lines, delimiter=delimiter)
     rows, line_nos = [], []
     start = 1

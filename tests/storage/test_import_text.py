@@ -195,3 +195,12 @@ def test_side_by_side_tests_of_different_length(tmp_path):
     assert any("longer run" in n for n in data.notes) and any("several force" in n for n in data.notes)
     second = parse_fd_csv(src, ImportOptions(force_col="5", disp_col="6", time_col="7"))
     assert len(second.force_n) == len(long) and second.cycles == 3
+
+
+def test_space_aligned_columns_with_names_of_several_words(tmp_path):
+    src = tmp_path / "aligned.txt"
+    rows = [f"{i * 0.1:8.2f}   {d * 0.2:8.3f}   {d:8.3f}" for i, d in enumerate([0, 1, 2, 3, 2, 1, 0])]
+    src.write_text("Time (s)   Force (N)   Travel (mm)\n" + "\n".join(rows) + "\n")
+    data = parse_fd_csv(src)
+    assert data.delimiter == " " and data.force_n.max() == pytest.approx(0.6)
+    assert data.columns["displacement"]["column"] == "Travel (mm)"
