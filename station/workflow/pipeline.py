@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from station.errors import StationError
+from station.errors import CalibrationError, StationError
 from station.workflow.plan import BatchPlan
 from station.workflow.runner import BatchRunner, Phase
 
@@ -36,10 +36,7 @@ def run_batch(bench, runner: BatchRunner, progress: Callable[[str], None] = lamb
         if runner.phase is Phase.REVIEW:
             runner.accept()
             continue
-        bench.mount(runner.plan, spec, step.cut)
-        if runner.phase is Phase.MOUNT:
-            runner.mounted()
-        bench.tare()
+        _mount_and_tare(bench, runner, spec, step)
         runner.tared()
         t0 = time.monotonic()
         try:
@@ -60,6 +57,21 @@ def run_batch(bench, runner: BatchRunner, progress: Callable[[str], None] = lamb
             runner.retake()
         else:
             runner.flag(f"recording {result.status}: {result.reason}")
+
+
+def _mount_and_tare(bench, runner: BatchRunner, spec, step, attempts: int = 3) -> None:
+    """Mount the cut and tare; a tare refused as not quiet is tried again after mounting
+    afresh (what a technician does: let go, wait, press Enter again)."""
+    for attempt in range(attempts):
+        bench.mount(runner.plan, spec, step.cut)
+        if runner.phase is Phase.MOUNT:
+            runner.mounted()
+        try:
+            bench.tare()
+            return
+        except CalibrationError:
+            if attempt == attempts - 1:
+                raise
 
 
 def run_headless_demo(
