@@ -88,20 +88,25 @@ def decode(raw: bytes, name: str) -> tuple[str, str]:
 
 
 def sniff_delimiter(lines: Sequence[str]) -> str:
-    """Tab, semicolon or comma: the first that splits the data lines (the file's tail, where
-    summary lines no longer are) into a steady number of cells. A file with decimal commas has
-    steady comma counts too, which is why tab and semicolon are tried first."""
+    """Tab, semicolon or comma: the one that splits most of the file's last lines (the data,
+    past any summary lines) into the same number of cells. Ties go to tab, then semicolon: a
+    file with decimal commas has steady comma counts too."""
     sample = [line for line in lines[-400:] if line.strip()]
     if not sample:
         return ","
+    best, best_score = None, 0
     for delim in ("\t", ";", ","):
-        counts = Counter(line.count(delim) for line in sample)
-        mode, hits = counts.most_common(1)[0]
-        if mode >= 1 and hits >= 0.8 * len(sample):
-            return delim
-    if all(len(line.split()) >= 2 for line in sample):
+        counts = Counter(n for n in (line.count(delim) for line in sample) if n > 0)
+        if not counts:
+            continue
+        score = counts.most_common(1)[0][1]
+        if score > best_score:
+            best, best_score = delim, score
+    if best is not None and best_score >= 0.5 * len(sample):
+        return best
+    if sum(len(line.split()) >= 2 for line in sample) >= 0.8 * len(sample):
         return " "
-    return ","
+    return best or ","
 
 
 _DECIMAL_COMMA = re.compile(r"^\s*\"?[+-]?\d*,\d+\"?\s*$")

@@ -204,3 +204,17 @@ def test_space_aligned_columns_with_names_of_several_words(tmp_path):
     data = parse_fd_csv(src)
     assert data.delimiter == " " and data.force_n.max() == pytest.approx(0.6)
     assert data.columns["displacement"]["column"] == "Travel (mm)"
+
+
+def test_vernier_format_text_export(tmp_path):
+    """Logger Pro / Graphical Analysis text layout: a data-set header, long names, short
+    names and units rows, a blank line, then tab-separated numbers (push negative)."""
+    d = [0, 0.001, 0.002, 0.003, 0.002, 0.001, 0]
+    rows = [f"{i * 0.05:.2f}\t{-x * 500:.3f}\t{x:.4f}" for i, x in enumerate(d)]
+    head = ["Vernier Format 2", "spring.cmbl 12/1/2026 10:15:22 .", "Latest",
+            "Time\tForce\tPosition", "t\tF\tx", "s\tN\tm", ""]
+    src = tmp_path / "spring.txt"
+    src.write_text("\n".join(head + rows) + "\n")
+    data = parse_fd_csv(src)
+    assert data.disp_mm.max() == pytest.approx(3.0) and data.force_n.max() == pytest.approx(1.5)
+    assert data.sign["force"] == "flipped" and data.columns["time"]["unit"] == "s"
