@@ -304,3 +304,18 @@ async def _test_o_keeps_one_profile(tmp_path):
         await pilot.press("o")
         assert [p.label for p in app.plan.profiles] == ["A"]
         assert len(app.plan.steps()) == 3
+
+
+def test_the_navigation_bar_is_clickable(tmp_path):
+    asyncio.run(_test_the_navigation_bar_is_clickable(tmp_path))
+
+
+async def _test_the_navigation_bar_is_clickable(tmp_path):
+    bench = Bench(tmp_path / "runs", port_lister=lambda: [])
+    app = StationApp(bench, plan=demo_plan(), start="batch", connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.click("NavBar", offset=(30, 0))  # " 4 Runs"
+        await pilot.pause()
+        assert type(app.screen).__name__ == "RunsScreen"
+        await pilot.press("2")
+        assert type(app.screen).__name__ == "BatchScreen"

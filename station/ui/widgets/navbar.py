@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from rich.text import Text
 from textual.widgets import Static
 
 #: (mode name, key, label), in the order of the bench workflow
@@ -39,10 +38,13 @@ class NavBar(Static):
         super().__init__(self._text(current), **kwargs)
 
     @staticmethod
-    def _text(current: str) -> Text:
-        text = Text(no_wrap=True, overflow="ellipsis")
+    def _text(current: str) -> str:
+        """Markup: each screen's key and name, clickable (the mouse is optional, not absent)."""
+        parts = []
         for mode, key, label in SCREENS:
             style = "bold reverse" if mode == current else ""
-            text.append(f" {key} ", style="bold " + style)
-            text.append(f"{label} ", style=style)
-        return text
+            parts.append(
+                f"[@click=app.switch_mode('{mode}')][{('bold ' + style).strip()}] {key} [/]"
+                + (f"[{style}]{label} [/]" if style else f"{label} ") + "[/]"
+            )
+        return "".join(parts)
