@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Input, Static
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
-from station.ui.widgets.traces import PRESS_COLOR, RELEASE_COLOR
+from station.ui.widgets.traces import MEASURED_KEY, PRESS_COLOR, RELEASE_COLOR
 
 
 class RunsScreen(StationScreen):
@@ -37,6 +37,7 @@ class RunsScreen(StationScreen):
         with Horizontal(id="runs-body"):
             yield DataTable(id="runs", cursor_type="row", zebra_stripes=True)
             with Vertical(id="run-detail"):
+                yield Static(MEASURED_KEY, classes="hint")
                 yield FDPlot(id="run-plot")
                 with VerticalScroll(id="run-meta-box"):
                     yield Static("Select a run and press Enter.", id="run-meta")
@@ -104,8 +105,8 @@ class RunsScreen(StationScreen):
         d, f, direction = data["disp_mm"].to_numpy(), data["force_n"].to_numpy(), data["direction"].to_numpy()
         self.query_one("#run-plot", FDPlot).show(
             [
-                Series(d, _mask(f, direction >= 0), "press", PRESS_COLOR),
-                Series(d, _mask(f, direction < 0), "release", RELEASE_COLOR),
+                Series(d, _mask(f, direction >= 0), "", PRESS_COLOR),
+                Series(d, _mask(f, direction < 0), "", RELEASE_COLOR),
             ],
             title=run.path.name,
         )

@@ -10,10 +10,8 @@ PRESS_COLOR = "cyan"
 RELEASE_COLOR = "magenta"
 ESTIMATE_COLORS = ("orange", "green")
 #: the key to the curves (plotext's own legend box would hide the start of the stroke)
-PLOT_KEY = (
-    f"[{PRESS_COLOR}]━ press[/]  [{RELEASE_COLOR}]━ release[/]  "
-    f"[yellow]•••[/] [green]•••[/] estimate"
-)
+MEASURED_KEY = f"[{PRESS_COLOR}]━ press[/]  [{RELEASE_COLOR}]━ release[/]"
+PLOT_KEY = f"{MEASURED_KEY}  [yellow]•••[/] [green]•••[/] estimate"
 
 
 def fmt_reading(value: float, unit: str) -> str:
