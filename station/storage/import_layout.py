@@ -26,7 +26,8 @@ CONTACT_NAMES = ("contact", "switch", "continuity", "actuation", "actuated", "el
                  "circuit", "switch state", "contact state", "key state", "pressed", "signal",
                  "trigger", "接点")
 UNIT_COLUMN_NAMES = ("unit", "units", "単位")
-#: Columns that derive from a measurement without being one (comparator verdicts, peaks).
+#: Columns that derive from a measurement without being one (comparator verdicts, peaks): a
+#: word of the name starting with one of these (``Max force``, ``Force judge``, not ``Nominal``).
 _NOT_A_SIGNAL = ("judge", "peak", "max", "min", "unit", "判定", "ratio", "speed", "rate",
                  "stress", "strain", "energy", "work")
 
@@ -152,9 +153,10 @@ def _matches(key: str, candidates: Sequence[str]) -> tuple[int, int]:
     """How well a column key matches a list of names, as (tier, -rank): tier 3 exact, 2 a
     prefix, 1 a word of it, 0 none; among equal tiers the name earlier in the list wins
     (``Displacement`` over ``Position`` in an Imada export that has both)."""
-    if any(bad in key for bad in _NOT_A_SIGNAL):
+    words = re.split(r"[\s_\-./():|]+", key)
+    if any(w.startswith(bad) for w in words for bad in _NOT_A_SIGNAL if bad.isascii()) or any(
+            bad in key for bad in _NOT_A_SIGNAL if not bad.isascii()):
         return (0, 0)
-    words = re.split(r"[\s_\-./]+", key)
     best = (0, 0)
     for rank, cand in enumerate(candidates):
         if key == cand or key.replace("_", " ") == cand:
