@@ -293,7 +293,13 @@ class BatchScreen(PlanActions, StationScreen):
         self._show_trace(self.bench.trace())
         if summary:
             self.query_one("#detail", Static).update(summary)
-        if result.status != "ok":
+        if result.status != "ok" and self._stop.is_set():
+            self.notify(
+                f"Recording stopped early ({result.cycles} cycles, {result.samples} samples "
+                "kept). Enter accepts it, r records the cut again.",
+                title="Recording stopped",
+            )
+        elif result.status != "ok":
             self.notify(
                 f"{result.reason[:1].upper()}{result.reason[1:]}. Every sample received is kept "
                 f"in the run (status '{result.status}'). Reconnect the rig if needed (screen 1); "
