@@ -20,7 +20,8 @@ station rig: a CircuitPython REPL console, or a GPS talking NMEA).
 
 The ledger records a count per injected kind (``injected``) and every sample frame the
 firmware sent (``frames``: seq, a0, a1, a2, contact, plus ``boot``, the firmware boot it
-belongs to, and ``fate``: ``delivered``, ``dropped`` or ``corrupt``).
+belongs to, and ``fate``: ``delivered``, ``dropped``, ``corrupt``, ``unread`` (still in the
+pty when it closed) or ``overflow`` (given up after a second with nobody reading)).
 """
 
 from __future__ import annotations
@@ -155,7 +156,9 @@ class FaultPlan:
         return self != FaultPlan()
 
 
-FATES = ("delivered", "dropped", "corrupt")
+#: ``unread``: passed to the pty but still unread by the host when the pty closed (a
+#: disconnect); ``overflow``: the rig gave up writing it because nobody read the pty.
+FATES = ("delivered", "dropped", "corrupt", "unread", "overflow")
 
 
 class Ledger:
@@ -193,17 +196,30 @@ class Ledger:
         with self._lock:
             self.injected[kind] += count
 
-    def frame(self, seq: int, a0: int, a1: int, a2: int, contact: int, fate: str) -> None:
+    def frame(self, seq: int, a0: int, a1: int, a2: int, contact: int, fate: str) -> int:
+        """Record one sample frame; returns its index in ``frames`` (-1 if not recorded)."""
         with self._lock:
             self.sent += 1
             self.delivered += fate == "delivered"
             if not self.record_frames:
-                return
+                return -1
             if len(self._columns["seq"]) >= self.max_frames:
                 self.frames_truncated = True
-                return
+                return -1
             for name, value in zip(self._COLUMNS, (seq, a0, a1, a2, contact, self.boots, FATES.index(fate))):
                 self._columns[name].append(value)
+            return len(self._columns["seq"]) - 1
+
+    def lost_after_delivery(self, indexes, fate: str) -> None:
+        """Frames counted as delivered that never reached the host after all (``unread``,
+        ``overflow``): the pty closed with them unread, or the rig gave up writing them."""
+        code = FATES.index(fate)
+        with self._lock:
+            fates = self._columns["fate"]
+            for i in indexes:
+                if 0 <= i < len(fates) and fates[i] == 0:
+                    fates[i] = code
+                    self.delivered -= 1
 
     def boot(self) -> None:
         with self._lock:
@@ -280,9 +296,11 @@ class WireFaults:
         return None
 
     # -- the wire ------------------------------------------------------------------------
-    def transmit(self, data: bytes) -> tuple[bytes, float]:
-        """The bytes that reach the pty for one firmware write, and a stall to apply first."""
+    def transmit(self, data: bytes) -> tuple[bytes, float, list[tuple[int, int]]]:
+        """The bytes that reach the pty for one firmware write, a stall to apply first, and
+        for each delivered sample frame (its end offset in those bytes, its ledger index)."""
         plan = self.plan
+        delivered: list[tuple[int, int]] = []
         rng = self.rng
         out = bytearray()
         stall_s = 0.0
@@ -309,12 +327,15 @@ class WireFaults:
                 fate = "corrupt"
                 self.ledger.inject("corrupt")
                 self._corrupt(frame)
+            index = -1
             if is_sample:
                 seq, _ticks, a0, a1, a2, flags = _SAMPLE.unpack_from(data, at + wire.HEADER_LEN)
-                self.ledger.frame(seq, a0, a1, a2, flags & wire.FLAG_CONTACT, fate)
+                index = self.ledger.frame(seq, a0, a1, a2, flags & wire.FLAG_CONTACT, fate)
             if fate != "dropped":
                 out += frame
-        return bytes(out), stall_s
+                if fate == "delivered" and index >= 0:
+                    delivered.append((len(out), index))
+        return bytes(out), stall_s, delivered
 
     def _junk(self) -> bytes:
         rng = self.rng

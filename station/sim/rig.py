@@ -17,11 +17,14 @@ disconnects the rig, the pty is closed and a new one appears later under the sam
 from __future__ import annotations
 
 import errno
+import fcntl
 import os
 import random
 import select
 import shutil
+import struct
 import tempfile
+import termios
 import threading
 import time
 import tty
@@ -90,18 +93,25 @@ class _Reset(BaseException):
 class PtyLink:
     """The pty pair and the stable symlink the host opens."""
 
-    def __init__(self, link_path: Path) -> None:
+    def __init__(self, link_path: Path, ledger: Ledger | None = None) -> None:
         self.link_path = link_path
         self.master = -1
         self.slave = -1
         self.slave_path = ""
         self.overflow_bytes = 0
+        self.ledger = ledger
+        self._written = 0  # bytes written to this pty
+        #: (end offset in the pty's byte stream, ledger index) of recent sample frames, so
+        #: that those still unread when the pty closes are known (the pty holds < 64 KiB)
+        self._recent: deque[tuple[int, int]] = deque(maxlen=8192)
 
     def open(self) -> None:
         master, slave = os.openpty()
         tty.setraw(slave)
         os.set_blocking(master, False)
         self.master, self.slave = master, slave
+        self._written = 0
+        self._recent.clear()
         self.slave_path = os.ttyname(slave)
         tmp = self.link_path.with_name(self.link_path.name + ".new")
         if tmp.is_symlink() or tmp.exists():
@@ -110,6 +120,7 @@ class PtyLink:
         os.replace(tmp, self.link_path)
 
     def close(self) -> None:
+        self._mark_unread()
         for fd in (self.master, self.slave):
             if fd >= 0:
                 try:
@@ -121,6 +132,19 @@ class PtyLink:
             self.link_path.unlink()
         except FileNotFoundError:
             pass
+
+    def _mark_unread(self) -> None:
+        """Frames the host had not read when the pty closes are lost: say so in the ledger.
+        (A host reading in the instant between this count and the close could make one
+        frame look unread that it did get.)"""
+        if self.ledger is None or self.slave < 0 or not self._recent:
+            return
+        try:
+            pending = struct.unpack("i", fcntl.ioctl(self.slave, termios.FIONREAD, b"\0\0\0\0"))[0]
+        except OSError:
+            return
+        read_up_to = self._written - pending
+        self.ledger.lost_after_delivery([i for end, i in self._recent if end > read_up_to], "unread")
 
     @property
     def is_open(self) -> bool:
@@ -142,23 +166,31 @@ class PtyLink:
         readable, _, _ = select.select([self.master], [], [], timeout_s)
         return bool(readable)
 
-    def write(self, data: bytes, give_up_s: float = 1.0) -> None:
+    def write(self, data: bytes, frames: list[tuple[int, int]] = (), give_up_s: float = 1.0) -> None:
         """Write everything, waiting while the host is slow; past ``give_up_s`` drop the rest
-        (nobody is reading: on a board the USB stack would drop it too)."""
+        (nobody is reading: on a board the USB stack would drop it too). ``frames``: (end
+        offset in ``data``, ledger index) of the sample frames in it."""
         view = memoryview(data)
         deadline = time.monotonic() + give_up_s
+        start = self._written
         while view:
             try:
                 n = os.write(self.master, view)
                 view = view[n:]
+                self._written += n
                 continue
             except BlockingIOError:
                 pass
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 self.overflow_bytes += len(view)
-                return
+                if self.ledger is not None:
+                    done = self._written - start
+                    self.ledger.lost_after_delivery([i for end, i in frames if end > done], "overflow")
+                frames = [(end, i) for end, i in frames if end <= done] if self.ledger else ()
+                break
             select.select([], [self.master], [], min(remaining, 0.05))
+        self._recent.extend((start + end, i) for end, i in frames)
 
 
 class HostSerial:
@@ -327,11 +359,13 @@ class Machine:
 
     def transmit(self, data: bytes) -> int:
         self.checkpoint()
-        out, stall_s = self.faults.transmit(data)
+        out, stall_s, frames = self.faults.transmit(data)
         if stall_s:
             self.sleep(stall_s)
         if out and self.link.is_open:
-            self.link.write(out)
+            self.link.write(out, frames)
+        elif frames:
+            self.faults.ledger.lost_after_delivery([i for _, i in frames], "unread")
         return len(data)
 
     def request_reload(self) -> None:
@@ -462,7 +496,7 @@ class VirtualRig:
         else:
             self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
             link = self._dir / "rig"
-        self.link = PtyLink(link)
+        self.link = PtyLink(link, self.ledger)
         self.clock = RigClock(time_scale)
         self.faults = WireFaults(plan, self.ledger, random.Random(seed))
         self.machine = Machine(

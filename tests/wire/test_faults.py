@@ -97,7 +97,9 @@ def test_reset_mid_stream_restarts_sequence_and_stream_resumes(rig_factory):
     ledger = rig.stop().to_json_dict()
     assert ledger["injected"]["reset"] == 1 and ledger["boots"] == 2
     assert tracker.stats.resets == 1
-    assert sum(isinstance(m, BootNotice) for m in messages) == 2  # power-on and the reset
+    # the reset's notice, and the power-on one unless it came before the port was opened
+    # (then pyserial flushed it): which one happens depends on the machine's load
+    assert sum(isinstance(m, BootNotice) for m in messages) in (1, 2)
     assert check_against_ledger(as_array(rows), ledger).unmatched == ()
     seqs = [r[0] for r in rows]
     assert seqs.count(0) == 2  # the sequence started again after the reset
