@@ -319,3 +319,23 @@ async def _test_the_navigation_bar_is_clickable(tmp_path):
         assert type(app.screen).__name__ == "RunsScreen"
         await pilot.press("2")
         assert type(app.screen).__name__ == "BatchScreen"
+
+
+def test_x_stops_a_recording_early_and_keeps_it(tmp_path, quick_pilot):
+    asyncio.run(_test_x_stops_a_recording_early_and_keeps_it(tmp_path))
+
+
+async def _test_x_stops_a_recording_early_and_keeps_it(tmp_path):
+    runs = tmp_path / "runs"
+    app = _app(runs, plan=_one_profile(cycles=20, name="early"))
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.bench.trace().samples > 20, what="samples")
+        await pilot.press("x")
+        await _until(pilot, lambda: _reviewing(app), what="the review")
+        assert any("stopped early" in m for m in _messages(app))
+    (path,) = (runs / "early").glob("*.h5")
+    run = load_run(path)
+    assert run.status == "aborted" and "operator" in run.meta["status_reason"]
+    assert len(run.data) > 20
