@@ -300,7 +300,10 @@ def _headerless(rows: list[list[str]], data_start: int, pre: dict[str, list[str]
 
 
 def find_layout(rows: list[list[str]], data_start: int, opts: ImportOptions,
-            decimal_comma: bool) -> Layout:
+                decimal_comma: bool) -> Layout:
+    """Where the samples start and which columns hold force, displacement, time and contact
+    (the user's columns first, else by name; several runs side by side: the first run's).
+    Raises ImportFormatError naming what is missing and the option that maps it."""
     notes: list[str] = []
     header = _header_row(rows, data_start, opts, decimal_comma)
     pre = _preamble(rows, data_start if header is None else header)
