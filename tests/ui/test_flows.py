@@ -331,7 +331,9 @@ async def _test_x_stops_a_recording_early_and_keeps_it(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
-        await _until(pilot, lambda: app.bench.trace().samples > 20, what="samples")
+        recording = lambda: app.bench.recording_state()[0] == "running"  # noqa: E731
+        await _until(pilot, lambda: recording() and app.bench.trace().samples > 20,
+                     what="a recording under way")
         await pilot.press("x")
         await _until(pilot, lambda: _reviewing(app), what="the review")
         assert any("stopped early" in m for m in _messages(app))
