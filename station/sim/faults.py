@@ -235,8 +235,8 @@ class Ledger:
             for s, a0, a1, a2, c, b, f in zip(*columns)
         ]
 
-    def to_json_dict(self) -> dict[str, Any]:
-        frames = self.frames
+    def to_json_dict(self, *, with_frames: bool = True) -> dict[str, Any]:
+        frames = self.frames if with_frames else []
         with self._lock:
             injected = {kind: self.injected.get(kind, 0) for kind in sorted(
                 set(self.injected) | {"drop", "corrupt", "garbage", "stall", "reset",
@@ -256,10 +256,25 @@ class Ledger:
             }
 
     def write(self, path: str | os.PathLike[str]) -> Path:
-        """Write atomically (a reader never sees half a ledger)."""
+        """Write atomically (a reader never sees half a ledger), streaming the frames: two
+        million of them as Python dicts would take most of a gigabyte."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(self.to_json_dict()))
+        head = json.dumps(self.to_json_dict(with_frames=False))
+        assert head.endswith('"frames": []}')
+        template = '{"seq": %d, "a0": %d, "a1": %d, "a2": %d, "contact": %d, "boot": %d, "fate": "%s"}'
+        with self._lock, open(tmp, "w") as fh:  # held: frames must not grow meanwhile
+            columns = [self._columns[name] for name in self._COLUMNS]
+            fh.write(head[: -len("[]}")] + "[")
+            batch = []
+            for k, (s, a0, a1, a2, c, b, f) in enumerate(zip(*columns)):
+                batch.append(template % (s, a0, a1, a2, c, b, FATES[f]))
+                if len(batch) == 10000:
+                    fh.write((", " if k >= 10000 else "") + ", ".join(batch))
+                    batch = []
+            if batch:
+                fh.write((", " if len(columns[0]) > len(batch) else "") + ", ".join(batch))
+            fh.write("]}")
         os.replace(tmp, path)
         return path
 

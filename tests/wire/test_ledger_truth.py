@@ -36,3 +36,20 @@ def test_frames_unread_at_a_disconnect_are_not_called_delivered(rig_factory):
     got = sorted((s, a0, a1, a2) for s, _t, a0, a1, a2, _c in received)
     assert got == delivered
     assert ledger["delivered"] == len(delivered)
+
+
+def test_the_streamed_ledger_file_is_the_ledger(tmp_path):
+    import json
+
+    import pytest
+
+    from station.sim.faults import FaultPlan, Ledger
+
+    for n in (0, 1, 10_000, 10_001, 23_456):  # around the writer's batches of 10,000
+        ledger = Ledger(FaultPlan.parse("drop=0.1"), seed=3)
+        for i in range(n):
+            ledger.frame(i, i % 300, -i % 200, 7, i % 2, "dropped" if i % 7 == 0 else "delivered")
+        path = ledger.write(tmp_path / f"ledger{n}.json")
+        assert json.loads(path.read_text()) == ledger.to_json_dict(), n
+    with pytest.raises(ValueError):
+        ledger.frame(0, 0, 0, 0, 0, "misplaced")
