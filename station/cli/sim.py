@@ -112,9 +112,11 @@ def run(args: argparse.Namespace) -> int:
         while not done.wait(0.5):
             pass
     finally:
-        ledger = rig.stop()
-        if args.ledger:
-            ledger.write(args.ledger)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        try:
+            rig.stop()
+        finally:  # the ledger is written even if the firmware thread would not stop
+            if args.ledger:
+                rig.ledger.write(args.ledger)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     return 0
