@@ -173,9 +173,9 @@ async def _test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path):
         await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
         await _until(pilot, lambda: "lost" in str(app.screen.query_one("RigStatus").render()),
                      what="the status line to say so")
-        messages = _messages(app)
-        assert any("disconnected" in m for m in messages), messages
-        assert not any("Traceback" in m for m in messages)
+        await _until(pilot, lambda: any("disconnected" in m for m in _messages(app)),
+                     what="the disconnect notification")
+        assert not any("Traceback" in m for m in _messages(app))
     (path,) = (runs / "unplug").glob("*.h5")
     run = load_run(path)
     assert run.status in ("aborted", "failed") and "disconnected" in run.meta["status_reason"]
@@ -226,7 +226,8 @@ async def _test_guided_calibration_on_the_virtual_rig(tmp_path):
                      what="step 2")
         await pilot.press("enter")
         await _until(pilot, lambda: type(app.screen).__name__ == "RigScreen", what="the dialog to close")
-        assert any("Calibration saved" == n.title for n in app._notifications)
+        await _until(pilot, lambda: any(n.title == "Calibration saved" for n in app._notifications),
+                     what="the calibration notification")
 
     config = StationConfig.load()  # STATION_CONFIG points into tmp_path
     force = config.force_calibration()
@@ -336,7 +337,8 @@ async def _test_x_stops_a_recording_early_and_keeps_it(tmp_path):
                      what="a recording under way")
         await pilot.press("x")
         await _until(pilot, lambda: _reviewing(app), what="the review")
-        assert any("stopped early" in m for m in _messages(app))
+        await _until(pilot, lambda: any("stopped early" in m for m in _messages(app)),
+                     what="the notification")
     (path,) = (runs / "early").glob("*.h5")
     run = load_run(path)
     assert run.status == "aborted" and "operator" in run.meta["status_reason"]
