@@ -246,6 +246,7 @@ class BatchScreen(PlanActions, StationScreen):
         step = runner.step
         spec = runner.plan.profiles[step.index]
         try:
+            self.app.call_from_thread(self._say, f"Estimating the FD curve of {spec.title}…")
             self._estimate = self.bench.estimate(runner.plan, spec)
             # Mounting again on a retake is a no-op on a real rig; the virtual hand starts over.
             self.bench.mount(runner.plan, spec, step.cut)
