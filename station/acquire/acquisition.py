@@ -28,9 +28,11 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from station.acquire.calibration import Calibration, Tare, tare
+from station.firmware import protocol as wire
 from station.acquire.pipeline import SampleProcessor
 from station.acquire.segment import RELEASE, SegmentParams
-from station.errors import DeviceError, DisconnectedError, RigTimeoutError, StationError, StorageError
+from station.errors import (CalibrationError, DeviceError, DisconnectedError, RigTimeoutError,
+                            StationError, StorageError)
 
 #: Snapshot states, in the order a run goes through them.
 STATES = ("starting", "running", "reconnecting", "stopping", "done")
@@ -388,12 +390,50 @@ def read_window(client: Any, seconds: float) -> np.ndarray:
 
 
 def measure_tare(client: Any, calibration: Calibration, *, window_s: float = 0.5,
-                 max_sd_n: float = 0.02, max_span_n: float = 0.1) -> tuple[Calibration, Tare]:
+                 max_sd_n: float = 0.02, max_span_n: float = 0.1,
+                 wait_s: float = 0.0) -> tuple[Calibration, Tare]:
     """Tare from a quiet window read now (not part of any run): the calibration with its
-    ``tare_n`` set, and the :class:`Tare`. :class:`CalibrationError` when not quiet."""
-    samples = read_window(client, window_s)
-    result = tare(calibration.force.force_n(samples["a0"]), max_sd_n=max_sd_n, max_span_n=max_span_n)
-    return calibration.with_tare(result.offset_n), result
+    ``tare_n`` set, and the :class:`Tare`. :class:`CalibrationError` when not quiet.
+
+    ``wait_s`` > 0: keep streaming up to that much longer for the first quiet ``window_s``
+    (device clock) — the slider coming to rest — before refusing.
+    """
+    if wait_s <= 0:
+        samples = read_window(client, window_s)
+        result = tare(calibration.force.force_n(samples["a0"]), max_sd_n=max_sd_n, max_span_n=max_span_n)
+        return calibration.with_tare(result.offset_n), result
+    window_ms = window_s * 1000.0
+    client.start()
+    parts: list[np.ndarray] = []
+    problem: StationError | None = None
+    deadline = time.monotonic() + window_s + wait_s
+    try:
+        while time.monotonic() < deadline:
+            block = client.read(0.05)
+            if not len(block.samples):
+                continue
+            parts.append(block.samples)
+            samples = np.concatenate(parts)
+            age_ms = (int(samples["ticks_ms"][-1]) - samples["ticks_ms"].astype(np.int64)) % wire.TICKS_MODULUS
+            recent = samples[age_ms <= window_ms]
+            if age_ms[0] < window_ms:
+                continue  # not a whole window yet
+            parts = [recent]
+            try:
+                result = tare(calibration.force.force_n(recent["a0"]), max_sd_n=max_sd_n,
+                              max_span_n=max_span_n)
+            except StationError as exc:
+                problem = exc
+                continue
+            return calibration.with_tare(result.offset_n), result
+    finally:
+        client.stop()
+        _drain(client)
+    if problem is None:
+        from station.errors import RigTimeoutError
+
+        raise RigTimeoutError(f"no {window_s:g} s of samples from the rig within {window_s + wait_s:g} s")
+    raise CalibrationError(f"{problem} (waited {wait_s:g} s for the force to settle)") from problem
 
 
 def start_run(

@@ -41,6 +41,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tare", action="store_true",
                         help="tare from a quiet window before recording (refused if the force is not quiet)")
     parser.add_argument("--tare-window", type=float, default=0.5, metavar="S", help="tare window (default 0.5 s)")
+    parser.add_argument("--tare-wait", type=float, default=10.0, metavar="S",
+                        help="wait up to S seconds for the force to settle before refusing the tare (default 10)")
     parser.add_argument("--min-free-mb", type=float, default=16.0, metavar="MB",
                         help="stop the run when the disk has less free space (default 16 MB)")
     parser.add_argument("--progress-every", type=float, default=None, metavar="S",
@@ -92,6 +94,8 @@ def _check_args(args: argparse.Namespace) -> None:
     for option, value in (("--tare-window", args.tare_window), ("--progress-every", args.progress_every)):
         if value is not None and not 0 < value < math.inf:
             raise UsageError(f"{option} must be a positive number of seconds, got {value:g}")
+    if not 0 <= args.tare_wait < math.inf:
+        raise UsageError(f"--tare-wait must be 0 or more seconds, got {args.tare_wait:g}")
     if not 0 <= args.min_free_mb < math.inf:
         raise UsageError(f"--min-free-mb must be 0 or more, got {args.min_free_mb:g}")
     if args.rate is not None and args.rate not in (8, 16, 32, 64, 128, 250, 475, 860):
@@ -131,7 +135,8 @@ def run(args: argparse.Namespace) -> int:
             client.configure(rate_sps=args.rate)
         calibration, tare_info = config.calibration(), None
         if args.tare:
-            calibration, tare_info = measure_tare(client, calibration, window_s=args.tare_window)
+            calibration, tare_info = measure_tare(client, calibration, window_s=args.tare_window,
+                                                  wait_s=args.tare_wait)
             print(f"tare {tare_info.offset_n:+.4f} N (SD {tare_info.sd_n:.4f} N over "
                   f"{tare_info.n_samples} samples)", file=sys.stderr)
         settings = AcquisitionSettings(rate_sps=args.rate, cycles=args.cycles, duration_s=args.duration)
