@@ -1,16 +1,14 @@
 """Spring characterization on the bench: a family and variant, three samples, a fit each.
 
 A side spring is a ring of thickness T (paper Table 1); a base spring a leaf of width W and
-thickness T (Table 2). Each sample is one run on the spring rig; its press strokes are fitted
-(N/mm) and compared with the FEA slope of the variant to give the correction factor.
+thickness T (Table 2). Each sample is one run on the spring rig, fitted (N/mm) exactly as the
+report fits it, and compared with the FEA slope of the variant to give the correction factor.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-
-import numpy as np
 
 from station.errors import UsageError
 
@@ -77,24 +75,16 @@ class SpringVariant:
 
 
 def fit_run(path: str | Path, variant: SpringVariant, label: str | None = None):
-    """Fit the press strokes of one spring run; a :class:`station.model.fit.SpringFit`."""
-    from station.model.fit import fit_spring
+    """Fit one spring run as the report does (:func:`station.reports.collect.fit_run`: press
+    and release samples, automatic range, per stroke), with this variant's FEA slope; a
+    :class:`station.model.fit.SpringFit`."""
+    from station.reports.collect import fit_run as fit_spring_run
     from station.storage.reader import load_run
 
-    data = load_run(path).data
-    press = data["direction"].to_numpy() > 0
-    x = data["disp_mm"].to_numpy()[press]
-    f = data["force_n"].to_numpy()[press]
-    strokes = []
-    stroke = data["stroke"].to_numpy()[press]
-    for k in np.unique(stroke):
-        sel = stroke == k
-        if sel.sum() >= 5:
-            strokes.append((x[sel], f[sel]))
-    return fit_spring(
-        x, f, label=label or Path(path).stem,
-        fea_slope_n_per_mm=variant.fea_slope_n_per_mm(), strokes=strokes,
+    fit, _ = fit_spring_run(
+        load_run(path), kind=variant.kind, fea_slope_n_per_mm=variant.fea_slope_n_per_mm()
     )
+    return replace(fit, label=label) if label else fit
 
 
 def summarize(variant: SpringVariant, fits):
