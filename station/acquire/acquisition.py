@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
@@ -216,8 +216,6 @@ class Acquisition:
 
     def _loop(self) -> tuple[str, str]:
         client, settings = self.client, self.settings
-        if settings.rate_sps:
-            client.configure(rate_sps=settings.rate_sps)
         _drain(client)
         client.start()
         self.processor.new_stream()
@@ -364,6 +362,18 @@ class Acquisition:
                 pass
 
 
+def configure_for_runs(client: Any, rate_sps: int | None = None) -> Any:
+    """Put the rig's ADC in the configuration the station's calibrations assume (gain 2/3,
+    channels 0-2, free-running frames), whatever an earlier session left it in, at
+    ``rate_sps`` (None: keep the rig's rate); ``client.identity`` is updated. Returns the new
+    AdcConfig."""
+    config = client.configure(rate_sps=rate_sps, gain="2/3", channels="012", period_ms=0)
+    identity = getattr(client, "identity", None)
+    if identity is not None and hasattr(identity, "config"):
+        client.identity = replace(identity, config=config)
+    return config
+
+
 def _drain(client: Any) -> None:
     """Discard samples of an earlier stream still buffered (they precede our ``start``)."""
     client.read(0.0)
@@ -457,6 +467,7 @@ def start_run(
     """Create the run file (with the rig's identity and the calibration) and start acquiring."""
     from station.storage.writer import RunWriter
 
+    configure_for_runs(client, settings.rate_sps)
     identity = getattr(client, "identity", None)
     firmware = identity.to_json_dict() if identity is not None and hasattr(identity, "to_json_dict") else None
     extra: dict[str, Any] = {"settings": {"rate_sps": settings.rate_sps, "cycles": settings.cycles,
@@ -474,5 +485,5 @@ def start_run(
     return Acquisition(client, writer, calibration, settings=settings, on_rows=on_rows).start()
 
 
-__all__ = ["Acquisition", "AcquisitionResult", "AcquisitionSettings", "Snapshot", "measure_tare",
+__all__ = ["Acquisition", "AcquisitionResult", "AcquisitionSettings", "Snapshot", "configure_for_runs", "measure_tare",
            "read_window", "start_run"]

@@ -36,7 +36,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     stop = parser.add_mutually_exclusive_group()
     stop.add_argument("--cycles", type=int, metavar="N", help="stop after N press-release cycles")
     stop.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
-    parser.add_argument("--rate", type=int, metavar="SPS", help="ADC data rate (8, 16, 32, 64, 128, 250, 475, 860)")
+    parser.add_argument("--rate", type=int, metavar="SPS", help="ADC data rate (8, 16, 32, 64, 128, 250, 475, 860; default 860)")
     parser.add_argument("--runs-dir", help="runs folder (default: from the station config)")
     parser.add_argument("--tare", action="store_true",
                         help="tare from a quiet window before recording (refused if the force is not quiet)")
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         profile = load_left_profile(args.profile, args)
         mechanism = mechanism_from_args(args, profile)
 
-    from station.acquire.acquisition import AcquisitionSettings, measure_tare, start_run
+    from station.acquire.acquisition import AcquisitionSettings, configure_for_runs, measure_tare, start_run
     from station.acquire.client import RigClient
     from station.acquire.config import StationConfig
     from station.acquire.discovery import discover_rig
@@ -131,8 +131,8 @@ def run(args: argparse.Namespace) -> int:
     client = RigClient(open_transport(port))
     try:
         client.identify()
-        if args.rate:
-            client.configure(rate_sps=args.rate)
+        # before the tare: gain 2/3 and 860 SPS (or --rate), whatever an earlier session left set
+        configure_for_runs(client, args.rate or 860)
         calibration, tare_info = config.calibration(), None
         if args.tare:
             calibration, tare_info = measure_tare(client, calibration, window_s=args.tare_window,

@@ -145,12 +145,14 @@ def _wiper_supply(samples):
 
 
 def _client(port: str):
+    from station.acquire.acquisition import configure_for_runs
     from station.acquire.client import RigClient
     from station.acquire.discovery import discover_rig
     from station.acquire.transport import open_transport
 
     client = RigClient(open_transport(discover_rig() if port == "auto" else port))
     client.identify()
+    configure_for_runs(client)  # the gain the calibration's volts assume
     return client
 
 
