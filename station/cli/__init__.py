@@ -58,7 +58,6 @@ def _top_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"station {__version__}")
-    parser.add_argument("command", nargs="?", default="app", help=argparse.SUPPRESS)
     return parser
 
 
@@ -74,13 +73,13 @@ def build_parser(command: str) -> tuple[argparse.ArgumentParser, object]:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        if argv and not argv[0].startswith("-") or not argv:
-            command = argv[0] if argv else "app"
-            rest = argv[1:]
+        if argv and argv[0] in ("-h", "--help", "--version"):
+            _top_parser().parse_args(argv[:1])  # prints and exits
+        if not argv or argv[0].startswith("-"):
+            # `station --port X` is the app with its options
+            command, rest = "app", argv
         else:
-            top = _top_parser()
-            ns, rest = top.parse_known_args(argv)
-            command = ns.command
+            command, rest = argv[0], argv[1:]
         if command not in COMMANDS:
             raise UsageError(
                 f"station: unknown command {command!r}; commands: {', '.join(COMMANDS)}"
