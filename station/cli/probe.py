@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from station.errors import DisconnectedError, RigTimeoutError, UsageError
+from station.errors import DisconnectedError, RigTimeoutError, StationError, UsageError
 from station.firmware.protocol import RATES_SPS
 
 
@@ -53,8 +53,10 @@ def run(args: argparse.Namespace) -> int:
         identity = client.identify()
         print(json.dumps(identity.to_json_dict()), flush=True)
         if args.samples:
-            summary = _stream(client, args)
+            summary, failure = _stream(client, args)
             print(json.dumps(summary), flush=True)
+            if failure is not None:
+                raise failure  # after the summary and the dump of what did arrive
     finally:
         client.close()
     return 0
@@ -73,35 +75,41 @@ def _stream(client, args: argparse.Namespace) -> dict:
     client.start()
     t0 = time.monotonic()
     last_data = t0
-    while received < args.samples:
-        try:
-            block = client.read(0.2)
-        except DisconnectedError:
-            client.reconnect(timeout_s=args.timeout)
-            reconnects += 1
-            continue
-        now = time.monotonic()
-        resets_at = [m.at_sample for m in block.messages if isinstance(m, BootNotice)]
-        for m in block.messages:
-            if isinstance(m, ErrorNotice):
-                errors[m.code] += 1
-        if len(block.samples) or resets_at:
-            tracked = tracker.update(block.samples, resets_at)
-            if len(block.samples):
-                blocks.append((block.samples, tracked.stream))
-                received += len(block.samples)
-                last_data = now
-        if now - last_data > args.timeout:
-            raise RigTimeoutError(
-                f"no samples for {args.timeout:g} s after {received} of {args.samples}"
-            )
+    failure: BaseException | None = None
+    try:
+        while received < args.samples:
+            try:
+                block = client.read(0.2)
+            except DisconnectedError:
+                client.reconnect(timeout_s=args.timeout)
+                reconnects += 1
+                continue
+            now = time.monotonic()
+            resets_at = [m.at_sample for m in block.messages if isinstance(m, BootNotice)]
+            for m in block.messages:
+                if isinstance(m, ErrorNotice):
+                    errors[m.code] += 1
+            if len(block.samples) or resets_at:
+                tracked = tracker.update(block.samples, resets_at)
+                if len(block.samples):
+                    blocks.append((block.samples, tracked.stream))
+                    received += len(block.samples)
+                    last_data = now
+            if now - last_data > args.timeout:
+                raise RigTimeoutError(
+                    f"no samples for {args.timeout:g} s after {received} of {args.samples}"
+                )
+    except (StationError, KeyboardInterrupt) as exc:
+        failure = exc  # the rig went away, or Ctrl-C: still report and dump what arrived
     elapsed = time.monotonic() - t0
-    sent = client.stop()
-    tail = client.read(0.05)  # samples that were on the wire before the stop reply
-    if len(tail.samples):
-        tracked = tracker.update(tail.samples)
-        blocks.append((tail.samples, tracked.stream))
-    tracker.finish(sent)
+    sent = None
+    if failure is None:
+        sent = client.stop()
+        tail = client.read(0.05)  # samples that were on the wire before the stop reply
+        if len(tail.samples):
+            tracked = tracker.update(tail.samples)
+            blocks.append((tail.samples, tracked.stream))
+        tracker.finish(sent)
     stats = tracker.stats
     samples = np.concatenate([b for b, _ in blocks]) if blocks else np.empty(0)
     streams = np.concatenate([s for _, s in blocks]) if blocks else np.empty(0, dtype=np.int64)
@@ -113,12 +121,12 @@ def _stream(client, args: argparse.Namespace) -> dict:
         if span_ms:
             device_rate = (len(samples) - 1 + stats.missing) * 1000.0 / span_ms if stats.resets == 0 else 0.0
     decoder = client.stats
-    return {
+    summary = {
         "received": stats.received,
         "corrupt": decoder.corrupt,
         "gaps": stats.gaps,
         "missing": stats.missing,
-        "missing_exact": stats.resets == 0 and reconnects == 0,
+        "missing_exact": stats.resets == 0 and reconnects == 0 and failure is None,
         "resets": stats.resets,
         "reconnects": reconnects,
         "duplicates": stats.duplicates,
@@ -128,6 +136,9 @@ def _stream(client, args: argparse.Namespace) -> dict:
         "device_rate_sps": round(device_rate, 1),
         "device_errors": dict(errors),
     }
+    if failure is not None:
+        summary["incomplete"] = str(failure) or "interrupted"
+    return summary, failure
 
 
 def _dump(path: Path, samples: np.ndarray, streams: np.ndarray) -> None:
