@@ -64,6 +64,8 @@ def recover_file(path: Path) -> RecoveredRun:
             n = _rewrite_closed(path)
         except (StationError, OSError) as exc:
             return RecoveredRun(path, "failed", str(exc))
+        except Exception as exc:  # noqa: BLE001 - h5py's errors on a full disk vary; the original is untouched
+            return RecoveredRun(path, "failed", f"{type(exc).__name__}: {exc}")
         return RecoveredRun(path, "recovered", f"marked incomplete, {n} samples kept")
     finally:
         os.close(fd)
@@ -72,6 +74,13 @@ def recover_file(path: Path) -> RecoveredRun:
 def _rewrite_closed(path: Path) -> int:
     tmp = path.with_name(f".{path.name}.recover")
     tmp.unlink(missing_ok=True)
+    try:
+        return _copy_closed(path, tmp)
+    finally:
+        tmp.unlink(missing_ok=True)  # a failed copy (a full disk) must not stay behind
+
+
+def _copy_closed(path: Path, tmp: Path) -> int:
     with open_run_file(path) as src, h5py.File(tmp, "w", libver="latest") as dst:
         for key, value in src.attrs.items():
             dst.attrs[key] = value

@@ -56,3 +56,38 @@ def test_recovered_run_counts_its_cycles(tmp_path):
     run = load_run(path)
     expected = segment(run.data["time_s"].to_numpy(), run.data["disp_mm"].to_numpy())[2]
     assert expected >= 5 and run.meta["cycles"] == expected
+
+
+FILLER = """
+import sys, time
+import numpy as np
+sys.path.insert(0, {helpers!r})
+from storage_rows import rows
+from station.storage import RunWriter
+rng = np.random.default_rng(1)
+w = RunWriter.create({folder!r}, sample="big", batch="b", flush_interval_s=0.05, min_free_bytes=0)
+block = rows(0, 30000)
+for name in ("force_n", "disp_mm", "time_s"):
+    block[name] = rng.normal(size=len(block))  # incompressible
+w.append(block)
+w.flush()
+print(w.path, flush=True)
+time.sleep(60)
+"""
+
+
+def test_recover_on_a_full_disk_fails_cleanly_and_keeps_the_original(small_disk):
+    helpers = os.path.dirname(__file__)
+    proc = subprocess.Popen([sys.executable, "-c", FILLER.format(helpers=helpers, folder=str(small_disk))],
+                            stdout=subprocess.PIPE, text=True)
+    path = proc.stdout.readline().strip()
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert path, "the writer did not get its file on the small disk"
+    before = open(path, "rb").read()
+    results = recover(small_disk)
+    assert [r.action for r in results] == ["failed"]
+    assert open(path, "rb").read() == before  # the original is untouched
+    leftovers = [p.name for p in small_disk.rglob("*") if p.is_file() and p.name != os.path.basename(path)]
+    assert leftovers == []  # no half-written copy left to fill the disk
+    assert len(load_run(path).data) == 30000
