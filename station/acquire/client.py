@@ -232,7 +232,13 @@ class RigClient:
     def _no_answer(self, name: str, echoes: int) -> DeviceError:
         port = self.transport.name
         seen = bytes(self._seen)
-        if echoes or (seen and self.decoder.stats.frames == 0):
+        stats = self.decoder.stats
+        if not echoes and stats.corrupt and stats.frames == 0:
+            return ProtocolError(
+                f"the device on {port} sends station frames, but all {stats.corrupt} arrived "
+                "damaged (bad checksum): check the cable and the port"
+            )
+        if echoes or (seen and stats.frames == 0):
             text = _printable(seen)
             hint = ""
             if ">>>" in text or "CircuitPython" in text:

@@ -103,13 +103,17 @@ def _stream(client, args: argparse.Namespace) -> dict:
         failure = exc  # the rig went away, or Ctrl-C: still report and dump what arrived
     elapsed = time.monotonic() - t0
     sent = None
-    if failure is None:
+    try:
         sent = client.stop()
         tail = client.read(0.05)  # samples that were on the wire before the stop reply
         if len(tail.samples):
             tracked = tracker.update(tail.samples)
             blocks.append((tail.samples, tracked.stream))
         tracker.finish(sent)
+    except StationError:
+        if failure is None:
+            raise
+        # the rig is gone: the frames it sent after the last one received stay uncounted
     stats = tracker.stats
     samples = np.concatenate([b for b, _ in blocks]) if blocks else np.empty(0)
     streams = np.concatenate([s for _, s in blocks]) if blocks else np.empty(0, dtype=np.int64)
@@ -126,7 +130,7 @@ def _stream(client, args: argparse.Namespace) -> dict:
         "corrupt": decoder.corrupt,
         "gaps": stats.gaps,
         "missing": stats.missing,
-        "missing_exact": stats.resets == 0 and reconnects == 0 and failure is None,
+        "missing_exact": stats.resets == 0 and reconnects == 0 and sent is not None,
         "resets": stats.resets,
         "reconnects": reconnects,
         "duplicates": stats.duplicates,

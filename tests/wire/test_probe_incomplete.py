@@ -23,3 +23,21 @@ def test_a_rig_that_does_not_come_back_still_gets_its_summary_and_dump(rig_facto
     rows = read_dump(dump)
     assert len(rows) == summary["received"] > 100
     assert check_against_ledger(rows, rig.stop().to_json_dict()).unmatched == ()
+
+
+def test_a_rig_whose_every_frame_is_lost_is_still_counted_exactly(rig_factory, tmp_path, capsys):
+    rig = rig_factory(SineBench(), faults="drop=1")  # a stream that never arrives
+    code = main(["probe", rig.path, "--samples", "100", "--timeout", "1"])
+    captured = capsys.readouterr()
+    assert code == 2 and "no samples" in captured.err
+    summary = json.loads(captured.out.splitlines()[1])
+    ledger = rig.stop().to_json_dict()
+    assert summary["received"] == 0 and summary["missing_exact"] is True
+    assert summary["missing"] == ledger["sent"] > 100  # counted from the stop reply
+
+
+def test_a_rig_whose_every_frame_is_damaged_is_not_called_foreign(rig_factory, capsys):
+    rig = rig_factory(SineBench(), faults="corrupt=1")
+    assert main(["probe", rig.path]) == 2
+    err = capsys.readouterr().err
+    assert "damaged" in err and "not a station rig" not in err and err.count("\n") == 1
