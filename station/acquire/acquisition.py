@@ -221,19 +221,25 @@ class Acquisition:
         self.processor.new_stream()
         self._t0 = time.monotonic()
         self._set_state("running")
-        last_data = time.monotonic()
+        last_data = last_check = time.monotonic()
         while not self._stop.is_set():
             try:
                 decoded = client.read(settings.read_timeout_s)
                 now = time.monotonic()
+                limit = self._silence_limit_s()
                 if len(decoded.samples):
                     last_data = now
-                elif now - last_data > self._silence_limit_s():
-                    self._wake_silent_rig(now - last_data)
-                    last_data = time.monotonic()
+                elif now - last_data > limit and now - last_check > limit:
+                    if self._wake_silent_rig(now - last_data):
+                        last_data = time.monotonic()  # restarted: give it a fresh chance
+                    elif now - last_data > limit + settings.reconnect_timeout_s:
+                        raise DeviceError(
+                            f"the rig says it is streaming, but no sample arrived for "
+                            f"{now - last_data:.0f} s: the link loses every frame")
+                    last_check = time.monotonic()
             except DisconnectedError as exc:
                 self._reconnect(exc)
-                last_data = time.monotonic()
+                last_data = last_check = time.monotonic()
                 continue
             self._store(self.processor.process(decoded))
             self.writer.update_wire(self._wire())
@@ -280,8 +286,9 @@ class Acquisition:
         period_s = identity.config.period_ms / 1000.0 if identity is not None else 0.0
         return max(self.settings.silence_timeout_s, 3.0 * period_s)
 
-    def _wake_silent_rig(self, silent_s: float) -> None:
-        """Streaming, port still open, but no samples: a hung link or a rig that stopped."""
+    def _wake_silent_rig(self, silent_s: float) -> bool:
+        """Streaming, port still open, but no samples: a hung link or a rig that stopped.
+        True if the rig had stopped streaming and was started again."""
         self._set_state("reconnecting", f"no samples for {silent_s:.1f} s")
         self.writer.add_event("stall", f"no samples for {silent_s:.1f} s; asking the rig",
                               time_s=self.processor.last_time_s, seq=self.processor.last_seq)
@@ -296,12 +303,14 @@ class Acquisition:
                     raise DeviceError(
                         f"the rig sent no samples for {silent_s + self.settings.reconnect_timeout_s:.0f} s "
                         f"and stopped answering ({exc})") from exc
-        if not status.streaming:
-            self.client.start()
-            self.processor.new_stream()
-            self.writer.add_event("restart", "the rig had stopped streaming; started again",
-                                  time_s=self.processor.last_time_s, seq=self.processor.last_seq)
         self._set_state("running")
+        if status.streaming:
+            return False
+        self.client.start()
+        self.processor.new_stream()
+        self.writer.add_event("restart", "the rig had stopped streaming; started again",
+                              time_s=self.processor.last_time_s, seq=self.processor.last_seq)
+        return True
 
     def _finish(self, status: str, reason: str) -> None:
         self._set_state("stopping")

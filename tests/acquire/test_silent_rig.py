@@ -40,3 +40,10 @@ def test_a_rig_that_stays_mute_fails_the_run_with_its_data(rig_factory, tmp_path
     assert result.status == "failed" and "stopped answering" in result.reason
     assert run.meta["status"] == "failed" and len(run.data) > 50
     assert "stall" in run.events["kind"].tolist()
+
+
+def test_a_link_that_loses_every_frame_fails_the_run(rig_factory, tmp_path):
+    rig = rig_factory(SineBench(), faults="drop=1")
+    result, run = record(rig, tmp_path, duration_s=5.0, silence_timeout_s=0.4, reconnect_timeout_s=1.0)
+    assert result.status == "failed" and "loses every frame" in result.reason
+    assert run.meta["wire"]["missing"] > 100  # counted from the rig's stop reply
