@@ -145,6 +145,9 @@ class LedgerCheck:
     sent: int
     lost_on_wire: int
     unmatched: tuple[tuple[int, ...], ...]
+    #: accepted samples that match only frames the ledger says did not reach the host
+    #: (dropped, corrupt, unread, overflow): must be empty too
+    not_delivered: tuple[tuple[int, ...], ...] = ()
 
 
 def _key(seq: int, a0: int, a1: int, a2: int, contact: int) -> tuple[int, int, int, int, int]:
@@ -154,7 +157,8 @@ def _key(seq: int, a0: int, a1: int, a2: int, contact: int) -> tuple[int, int, i
 def check_against_ledger(samples: Any, ledger: dict[str, Any]) -> LedgerCheck:
     """Compare accepted samples (structured array or CSV rows) with the ledger's frames.
 
-    ``unmatched`` lists accepted samples the firmware never sent (must be empty).
+    ``unmatched`` lists accepted samples the firmware never sent, ``not_delivered`` those
+    that match only frames lost on the wire (both must be empty).
     """
     sent = {_key(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"]) for f in ledger["frames"]}
     if isinstance(samples, list):
@@ -162,9 +166,12 @@ def check_against_ledger(samples: Any, ledger: dict[str, Any]) -> LedgerCheck:
     else:
         keys = [_key(*row) for row in zip(samples["seq"], samples["a0"], samples["a1"],
                                           samples["a2"], samples["contact"])]
+    delivered = {_key(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"])
+                 for f in ledger["frames"] if f["fate"] == "delivered"}
     unmatched = tuple(k for k in keys if k not in sent)
+    not_delivered = tuple(k for k in keys if k in sent and k not in delivered)
     lost = sum(1 for f in ledger["frames"] if f["fate"] != "delivered")
-    return LedgerCheck(len(keys), len(ledger["frames"]), lost, unmatched)
+    return LedgerCheck(len(keys), len(ledger["frames"]), lost, unmatched, not_delivered)
 
 
 def read_dump(path: Path) -> list[dict[str, int]]:

@@ -28,3 +28,9 @@ def test_ledger_check_accepts_sent_samples_and_flags_others():
 def test_ledger_check_reads_dump_rows():
     rows = [{"seq": 0, "a0": 10, "a1": 20, "a2": 30, "contact": 0, "ticks_ms": 5, "stream": 0}]
     assert check_against_ledger(rows, LEDGER).unmatched == ()
+
+
+def test_ledger_check_flags_a_sample_that_was_lost_on_the_wire():
+    dropped = np.array([(1, 0, 11, 21, 30, 1)], dtype=SAMPLE_DTYPE)  # sent, but never delivered
+    check = check_against_ledger(dropped, LEDGER)
+    assert check.unmatched == () and check.not_delivered == ((1, 11, 21, 30, 1),)

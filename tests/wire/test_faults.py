@@ -81,7 +81,7 @@ def test_drop_corrupt_garbage_never_accepted_and_missing_exact(rig_factory):
         corrupt = client.stats.corrupt
     ledger = rig.stop().to_json_dict()
     check = check_against_ledger(as_array(rows), ledger)
-    assert check.unmatched == ()
+    assert check.unmatched == () and check.not_delivered == ()
     assert ledger["injected"]["drop"] > 0 and ledger["injected"]["corrupt"] > 0
     assert corrupt > 0
     assert tracker.stats.missing == check.lost_on_wire

@@ -28,7 +28,7 @@ def test_probe_under_faults_accepts_only_sent_samples_and_counts_missing_exactly
     ledger = sim.stop()
     rows = read_dump(dump)
     check = check_against_ledger(rows, ledger)
-    assert check.unmatched == ()
+    assert check.unmatched == () and check.not_delivered == ()
     assert summary["received"] == len(rows) >= 1500
     assert summary["missing"] == check.lost_on_wire > 0
     assert summary["received"] + summary["missing"] == check.sent
