@@ -119,7 +119,11 @@ def read_meta(h5: h5py.File) -> dict[str, Any]:
     meta: dict[str, Any] = {k: _plain(v) for k, v in entry.attrs.items()}
     for key in _JSON_ATTRS:
         text = meta.get(key, "")
-        meta[key] = json.loads(text) if text else None
+        try:
+            meta[key] = json.loads(text) if text else None
+        except (TypeError, ValueError) as exc:
+            raise RunFormatError(f"{Path(h5.filename).name}: its {key!r} attribute is damaged "
+                                 f"(not JSON: {exc})") from exc
     meta["schema"] = _plain(h5.attrs["schema"])
     meta["schema_version"] = int(h5.attrs["schema_version"])
     meta["n_samples"] = int(h5[layout.DATA]["time"].shape[0])

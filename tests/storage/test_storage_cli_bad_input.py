@@ -51,3 +51,14 @@ def test_show_checks_its_plot_size_before_printing_anything(option, capsys):
     assert main(["show", str(FIXTURE), *option]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err.count("\n") == 1
+
+
+@pytest.mark.parametrize("command", [["show"], ["export", "--csv"]])
+def test_a_run_with_a_damaged_metadata_attribute_is_one_line(command, tmp_path, capsys):
+    run = tmp_path / "damaged.h5"
+    run.write_bytes(FIXTURE.read_bytes())
+    with h5py.File(run, "a") as h5:
+        h5["entry"].attrs["calibration"] = "{not json"
+    code = main([command[0], str(run), *command[1:]])
+    err = capsys.readouterr().err
+    assert code == 2 and "calibration" in err and "damaged" in err and err.count("\n") == 1
