@@ -29,7 +29,7 @@ from station.acquire.protocol import (
     encode_command,
 )
 from station.acquire.transport import Transport, reopen_transport
-from station.errors import DeviceError, NotAStationRigError, ProtocolError, RigTimeoutError
+from station.errors import DeviceError, NotAStationRigError, ProtocolError, RigTimeoutError, StationError
 from station.firmware import protocol as wire
 
 PROTOCOL_VERSION = wire.PROTOCOL_VERSION
@@ -229,7 +229,7 @@ class RigClient:
                 break  # something echoes our frames back: retrying will not help
         raise self._no_answer(name, echoes)
 
-    def _no_answer(self, name: str, echoes: int) -> DeviceError:
+    def _no_answer(self, name: str, echoes: int) -> StationError:
         port = self.transport.name
         seen = bytes(self._seen)
         stats = self.decoder.stats
