@@ -449,8 +449,6 @@ def measure_tare(client: Any, calibration: Calibration, *, window_s: float = 0.5
         client.stop()
         _drain(client)
     if problem is None:
-        from station.errors import RigTimeoutError
-
         raise RigTimeoutError(f"no {window_s:g} s of samples from the rig within {window_s + wait_s:g} s")
     raise CalibrationError(f"{problem} (waited {wait_s:g} s for the force to settle)") from problem
 
