@@ -104,6 +104,7 @@ class Bench:
 
     def connect(self, port: str | None = None) -> str:
         """Open the rig (discovering it when ``port`` is None); returns its identity line."""
+        from station.acquire.acquisition import configure_for_runs
         from station.acquire.client import RigClient
         from station.acquire.transport import open_transport
 
@@ -118,8 +119,11 @@ class Bench:
         transport = open_transport(port)
         try:
             client = RigClient(transport)
-            identity = client.identify()
-            identity = replace(identity, config=client.configure(rate_sps=self.rate_sps))
+            client.identify()
+            # gain 2/3, channels 0-2, free running: what the calibrations assume, whatever an
+            # earlier session left on the rig
+            configure_for_runs(client, self.rate_sps)
+            identity = client.identity
             # Drain what arrived before streaming (the boot banner of a fresh rig), so the
             # client does not take that old boot notice for a reset in the stream.
             client.read(0.05)
