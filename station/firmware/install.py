@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -143,23 +144,48 @@ def resolve_target(path: str | None, *, force: bool) -> Path:
 
 
 def install(plan: InstallPlan, target: Path) -> list[str]:
-    """Copy the plan's files; returns the destinations written (unchanged files skipped)."""
+    """Copy the plan's files; returns the destinations written (unchanged files skipped).
+
+    Checks first that the drive has room for the files that change (a drive that fills up
+    half-way would keep a truncated library), and removes a file it could not finish."""
+    changes = [item for item in plan.files if not _up_to_date(target / item.dest, item.source)]
+    needed = sum(item.on_drive_bytes for item in changes)
+    freed = sum(-(-(target / item.dest).stat().st_size // CLUSTER_BYTES) * CLUSTER_BYTES
+                for item in changes if (target / item.dest).is_file())
+    try:
+        free = shutil.disk_usage(target).free
+    except OSError:
+        free = None
+    if free is not None and needed - freed > free:
+        raise FirmwareInstallError(
+            f"not enough room on {target}: the firmware needs {needed - freed:,} B more, "
+            f"{free:,} B are free; delete files you do not need (old lib/ bundles) and retry"
+        )
     written: list[str] = []
-    for item in plan.files:
+    for item in changes:
         dest = target / item.dest
-        data = item.source.read_bytes()
         try:
-            if dest.exists() and dest.read_bytes() == data:
-                continue  # spare the flash
             dest.parent.mkdir(parents=True, exist_ok=True)
             with open(dest, "wb") as fh:
-                fh.write(data)
+                fh.write(item.source.read_bytes())
                 fh.flush()
                 os.fsync(fh.fileno())
         except OSError as exc:
-            raise FirmwareInstallError(f"cannot write {dest}: {exc}") from exc
+            try:
+                dest.unlink()  # never leave a truncated module for CircuitPython to import
+            except OSError:
+                pass
+            raise FirmwareInstallError(f"cannot write {dest}: {exc.strerror or exc}") from exc
         written.append(item.dest)
     return written
+
+
+def _up_to_date(dest: Path, source: Path) -> bool:
+    """True when the drive already holds this exact file (spare the flash)."""
+    try:
+        return dest.is_file() and dest.read_bytes() == source.read_bytes()
+    except OSError:
+        return False
 
 
 def shadowing_files(target: Path) -> list[str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -112,3 +113,20 @@ def test_a_rig_speaking_another_protocol_version_is_refused(drive):
                 client.identify()
     finally:
         rig.stop()
+
+
+def test_a_drive_without_room_is_refused_before_anything_is_copied(tmp_path, capsys):
+    if os.geteuid() != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    drive = tmp_path / "CIRCUITPY"
+    drive.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=32k", "tmpfs", str(drive)]).returncode:
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        (drive / "boot_out.txt").write_text("Adafruit CircuitPython 9.2.1\n")
+        assert main(["firmware", "install", str(drive)]) == 2
+        err = capsys.readouterr().err
+        assert "not enough room" in err and err.count("\n") == 1
+        assert sorted(p.name for p in drive.iterdir()) == ["boot_out.txt"]  # nothing half-copied
+    finally:
+        subprocess.run(["umount", "-l", str(drive)])
