@@ -25,8 +25,8 @@ from station.acquire.protocol import (
     ErrorNotice,
     FrameDecoder,
     Reply,
-    _shift,
     encode_command,
+    shift_message,
 )
 from station.acquire.transport import Transport, reopen_transport
 from station.errors import DeviceError, NotAStationRigError, ProtocolError, RigTimeoutError, StationError
@@ -132,7 +132,7 @@ class DeviceStatus:
 
 def _at_start(messages, n_samples_dropped: int):
     """Messages of a block whose samples were dropped: all now come before sample 0."""
-    return tuple(_shift(m, -min(m.at_sample, n_samples_dropped)) for m in messages)
+    return tuple(shift_message(m, -min(m.at_sample, n_samples_dropped)) for m in messages)
 
 
 def _printable(data: bytes, limit: int = 60) -> str:
@@ -218,7 +218,7 @@ class RigClient:
                     self._pending = [(Decoded(messages=_at_start(p.messages, len(p.samples))), s)
                                      for p, s in self._pending if p.messages]
                     samples = samples[cut:]
-                    keep = [_shift(m, -min(cut, m.at_sample)) for m in keep]
+                    keep = [shift_message(m, -min(cut, m.at_sample)) for m in keep]
                 if len(samples) or keep:
                     self._pending.append((Decoded(samples, tuple(keep)), self.streaming))
                 if isinstance(found, ErrorNotice):

@@ -137,13 +137,14 @@ class Decoded:
         offset = 0
         for part in parts:
             for message in part.messages:
-                messages.append(_shift(message, offset))
+                messages.append(shift_message(message, offset))
             offset += len(part.samples)
         samples = np.concatenate([p.samples for p in parts]) if offset else _empty_samples()
         return Decoded(samples=samples, messages=tuple(messages))
 
 
-def _shift(message: Message, offset: int) -> Message:
+def shift_message(message: Message, offset: int) -> Message:
+    """The same message with ``at_sample`` moved by ``offset`` (blocks joined or cut)."""
     if offset == 0:
         return message
     return type(message)(**{**message.__dict__, "at_sample": message.at_sample + offset})
