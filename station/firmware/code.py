@@ -42,9 +42,15 @@ def ticks_diff(a, b):
     return d
 
 
+WRITE_TIMEOUT_S = 1.0  # nobody reading for this long: drop the frame rather than hang
+
+
 class Rig:
     def __init__(self, port):
         self.port = port
+        # CircuitPython's default (None) blocks a write for ever when the host stops reading
+        # (a killed program): the firmware could then not even answer the next identify.
+        port.write_timeout = WRITE_TIMEOUT_S
         self.buf = wire.new_sample_buffer()
         self.rx = bytearray()
         self.ads = None

@@ -249,7 +249,7 @@ class HostSerial:
         return out
 
     def write(self, buf) -> int:
-        return self._machine.transmit(bytes(buf))
+        return self._machine.transmit(bytes(buf), self.write_timeout)
 
     def flush(self) -> None:
         return None
@@ -296,6 +296,7 @@ class Machine:
         self._boot_s = 0.0
         self._booting = False
         self._data_enabled = False
+        self.serial: HostSerial | None = None
         self.boots = 0
         self.last_error: str | None = None
 
@@ -357,13 +358,16 @@ class Machine:
         elif event == "disconnect":
             raise _Reset(disconnect=True)
 
-    def transmit(self, data: bytes) -> int:
+    def transmit(self, data: bytes, write_timeout_s: float | None = None) -> int:
+        """``write_timeout_s``: the firmware's ``usb_cdc.data.write_timeout``. None (wait for
+        ever, CircuitPython's default) is bounded at 5 s here so that the rig stays stoppable."""
         self.checkpoint()
         out, stall_s, frames = self.faults.transmit(data)
         if stall_s:
             self.sleep(stall_s)
         if out and self.link.is_open:
-            self.link.write(out, frames)
+            give_up_s = 5.0 if write_timeout_s is None else write_timeout_s
+            self.link.write(out, frames, give_up_s=give_up_s)
         elif frames:
             self.faults.ledger.lost_after_delivery([i for _, i in frames], "unread")
         return len(data)
@@ -390,7 +394,8 @@ class Machine:
                 hostmods.run_firmware(boot_py, modules, self._print)
         finally:
             self._booting = False
-        modules["usb_cdc"].data = HostSerial(self) if self._data_enabled else None
+        self.serial = HostSerial(self) if self._data_enabled else None
+        modules["usb_cdc"].data = self.serial
         hostmods.run_firmware(self.firmware_dir / "code.py", modules, self._print)
         self._print("Code done running.")
 

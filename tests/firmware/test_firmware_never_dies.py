@@ -52,3 +52,12 @@ def test_an_unexpected_exception_is_reported_and_the_stream_goes_on(rig_factory)
     assert len(seqs) >= 300  # the stream went on after the exception
     assert seqs[0] == 0 and np.all(np.diff(seqs) == 1) and len(seqs) == sent
     assert any("ZeroDivisionError" in line for line in rig.console)
+
+
+def test_the_firmware_bounds_its_writes(rig_factory):
+    """CircuitPython's usb_cdc write blocks for ever by default when the host stops reading;
+    the firmware sets a write timeout so it can still answer the next session."""
+    rig = rig_factory(ConstantBench())
+    with RigClient(open_transport(rig.path)) as client:
+        client.identify()  # the firmware is up and has set its port
+    assert rig.machine.serial is not None and rig.machine.serial.write_timeout == 1.0
