@@ -93,6 +93,10 @@ def open_transport(port_or_url: str, *, baudrate: int = DEFAULT_BAUDRATE) -> Tra
     except (serial.SerialException, OSError, ValueError) as exc:
         if "Inappropriate ioctl" in str(exc):  # ENOTTY: a device, but not a terminal
             raise TransportError(f"{port_or_url} is not a serial port (it is not a terminal device)") from exc
+        if "exclusively lock" in str(exc):
+            raise TransportError(
+                f"{port_or_url} is in use by another program (another station command, the app, "
+                "or a serial monitor): close it first") from exc
         raise TransportError(f"cannot open {port_or_url}: {exc}") from exc
     return Transport(port, port_or_url)
 

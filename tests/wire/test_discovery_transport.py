@@ -64,3 +64,15 @@ def test_open_errors_are_transport_errors(tmp_path):
         open_transport(str(not_a_tty))
     with pytest.raises(TransportError):
         open_transport("nosuchscheme://x")
+
+
+def test_a_port_in_use_says_so(rig_factory):
+    from fake_rig import ConstantBench
+
+    rig = rig_factory(ConstantBench())
+    first = open_transport(rig.path)
+    try:
+        with pytest.raises(TransportError, match="in use by another program"):
+            open_transport(rig.path)
+    finally:
+        first.close()
