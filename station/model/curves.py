@@ -126,17 +126,22 @@ def refine_turns(disp_mm: np.ndarray, direction: np.ndarray) -> np.ndarray:
 
 def rest_zero_mm(disp_mm: np.ndarray, direction: np.ndarray | None) -> float:
     """The displacement of the rest position, mm: the median of the rest samples before the
-    first press when there are any, otherwise the smallest press displacement."""
+    first press at the level the presses start from, when there are any, otherwise the
+    smallest press displacement."""
     x = np.asarray(disp_mm, dtype=float)
     press, _ = direction_masks(x, direction)
     if not press.any():
         return float(np.nanmin(x)) if x.size else 0.0
     first = int(np.argmax(press))
+    start = float(np.nanmin(x[press]))
     if direction is not None:
-        before = np.asarray(direction)[:first] == REST
+        # A run that began mid-stroke opens with a lead-in labelled rest (the partial stroke,
+        # station.acquire.segment): only rest samples near where the presses start count.
+        band = 0.02 * float(np.nanmax(x) - np.nanmin(x))
+        before = (np.asarray(direction)[:first] == REST) & (x[:first] <= start + band)
         if np.count_nonzero(before) >= 3:
             return float(np.nanmedian(x[:first][before]))
-    return float(np.nanmin(x[press]))
+    return start
 
 
 def ranges_of(mask: np.ndarray) -> list[tuple[int, int]]:
