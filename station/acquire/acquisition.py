@@ -480,7 +480,8 @@ def start_run(
     extra: dict[str, Any] = {"settings": {"rate_sps": settings.rate_sps, "cycles": settings.cycles,
                                           "duration_s": settings.duration_s,
                                           "hysteresis_mm": settings.segment.hysteresis_mm,
-                                          "rest_s": settings.segment.rest_s}}
+                                          "rest_s": settings.segment.rest_s,
+                                          "start_tolerance_mm": settings.segment.start_tolerance_mm}}
     if tare_info is not None:
         extra["tare"] = tare_info.__dict__
     writer = RunWriter.create(

@@ -34,7 +34,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--spring", metavar="SPEC",
                         help="spring under test: side:THICKNESS_MM (e.g. side:1.2) or base:WIDTHxTHICKNESS (e.g. base:20x1.4)")
     stop = parser.add_mutually_exclusive_group()
-    stop.add_argument("--cycles", type=int, metavar="N", help="stop after N press-release cycles")
+    stop.add_argument("--cycles", type=int, metavar="N",
+                      help="stop after N complete press-release cycles from rest "
+                           "(a partial stroke at the start is stored as lead-in)")
     stop.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
     parser.add_argument("--rate", type=int, metavar="SPS", help="ADC data rate (8, 16, 32, 64, 128, 250, 475, 860; default 860)")
     parser.add_argument("--runs-dir", help="runs folder (default: from the station config)")
