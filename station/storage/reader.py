@@ -133,9 +133,30 @@ def read_meta(h5: h5py.File) -> dict[str, Any]:
     return meta
 
 
+#: Messages of a read that raced a live writer's update (above all its close, which rewrites
+#: the metadata): the same read a moment later succeeds.
+_LIVE_RACE_TEXTS = ("synchronously read", "truncated file", "bad object header", "wrong B-tree")
+
+
 def load_run(path: str | Path) -> Run:
-    """Load a run file (any readable schema version), including one left open by a crash."""
+    """Load a run file (any readable schema version), including one left open by a crash.
+
+    A run being written by another process (SWMR) can be caught mid-update; such a read is
+    retried for up to a second before it is reported as damaged.
+    """
     path = Path(path)
+    for attempt in range(_CLOSING_RETRIES + 1):
+        try:
+            return _load_once(path)
+        except RunFormatError as exc:
+            cause = str(exc.__cause__ or "")
+            if attempt == _CLOSING_RETRIES or not any(t in cause for t in _LIVE_RACE_TEXTS):
+                raise
+            time.sleep(_CLOSING_WAIT_S)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def _load_once(path: Path) -> Run:
     with open_run_file(path) as h5:
         meta = read_meta(h5)
         group = h5[layout.DATA]
