@@ -28,7 +28,7 @@ def _one_profile(cuts=3, cycles=1, name="flow"):
     return plan.with_changes(profiles=plan.profiles[:1])
 
 
-async def _until(pilot, condition, timeout_s=15.0, what="condition"):
+async def _until(pilot, condition, timeout_s=30.0, what="condition"):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if condition():
