@@ -8,7 +8,9 @@ device, so a command whose reply was lost on the wire is simply sent again.
 With ``auto_restart`` (the default), a firmware reboot in the middle of a stream (a
 ``BootNotice``: the board was reset, or unplugged and plugged back in) is answered by
 configuring the rig as before and starting it again; the reboot is still visible to the
-caller as the ``BootNotice`` in the block that :meth:`read` returns.
+caller as the ``BootNotice`` in the block that :meth:`read` returns. A boot notice received
+before the ``start`` reply (a rig just plugged in) is of the boot the handshake dealt with:
+``start`` drops it, so it is neither a restart nor a reset in the stream.
 """
 
 from __future__ import annotations
@@ -135,6 +137,10 @@ def _at_start(messages, n_samples_dropped: int):
     return tuple(shift_message(m, -min(m.at_sample, n_samples_dropped)) for m in messages)
 
 
+def _not_boots(messages):
+    return tuple(m for m in messages if not isinstance(m, BootNotice))
+
+
 def _printable(data: bytes, limit: int = 60) -> str:
     text = "".join(chr(b) if 32 <= b < 127 else " " for b in data)
     return " ".join(text.split())[:limit]
@@ -181,12 +187,14 @@ class RigClient:
         return self.decoder.feed(data)
 
     def command(self, name: str, fields: Mapping[str, Any] | None = None, *,
-                drop_earlier_samples: bool = False) -> Reply:
+                begins_stream: bool = False) -> Reply:
         """Send one command and return its reply; raise on a device error or no answer.
 
-        ``drop_earlier_samples``: once the reply is in, discard the samples received before
-        it (counted in :attr:`stale_samples`); ``start`` uses it, since those belong to an
-        earlier stream (a session that ended without ``stop``, e.g. a killed program).
+        ``begins_stream`` (``start`` uses it): the reply begins a stream. What was received
+        before it belongs to the handshake: its samples are of an earlier stream (a session
+        that ended without ``stop``, e.g. a killed program) and are discarded (counted in
+        :attr:`stale_samples`), and so are its boot notices (the boot the handshake set up,
+        not a reset); a boot notice after the reply is a reset in the new stream.
         """
         frame = encode_command(name, fields)
         echoes = 0
@@ -200,9 +208,10 @@ class RigClient:
                 block = self._receive(remaining)
                 found: Reply | ErrorNotice | None = None
                 keep = []
+                before_reply = 0  # how many of keep came before the reply
                 for message in block.messages:
                     if found is None and isinstance(message, Reply) and message.command == name:
-                        found = message
+                        found, before_reply = message, len(keep)
                         continue
                     if (found is None and isinstance(message, ErrorNotice)
                             and message.command == name):
@@ -211,16 +220,10 @@ class RigClient:
                     if isinstance(message, CommandEcho):
                         echoes += 1
                     keep.append(message)
-                samples = block.samples
-                if drop_earlier_samples and isinstance(found, Reply):
-                    cut = found.at_sample
-                    self.stale_samples += cut + sum(len(p.samples) for p, _ in self._pending)
-                    self._pending = [(Decoded(messages=_at_start(p.messages, len(p.samples))), s)
-                                     for p, s in self._pending if p.messages]
-                    samples = samples[cut:]
-                    keep = [shift_message(m, -min(cut, m.at_sample)) for m in keep]
-                if len(samples) or keep:
-                    self._pending.append((Decoded(samples, tuple(keep)), self.streaming))
+                if begins_stream and isinstance(found, Reply):
+                    self._begin_stream(block, found, keep[:before_reply], keep[before_reply:])
+                elif len(block.samples) or keep:
+                    self._pending.append((Decoded(block.samples, tuple(keep)), self.streaming))
                 if isinstance(found, ErrorNotice):
                     raise DeviceError(f"the rig refused {name}: {found.message} ({found.code})")
                 if found is not None:
@@ -228,6 +231,18 @@ class RigClient:
             if echoes:
                 break  # something echoes our frames back: retrying will not help
         raise self._no_answer(name, echoes)
+
+    def _begin_stream(self, block: Decoded, reply: Reply, before: list, after: list) -> None:
+        """Keep of the handshake only what is not stale (see :meth:`command`), and mark what
+        follows the reply as received while streaming."""
+        cut = reply.at_sample
+        self.stale_samples += cut + sum(len(p.samples) for p, _ in self._pending)
+        pending = [(Decoded(messages=_at_start(_not_boots(p.messages), len(p.samples))), s)
+                   for p, s in self._pending]
+        pending.append((Decoded(messages=_at_start(_not_boots(before), cut)), self.streaming))
+        pending.append((Decoded(block.samples[cut:], tuple(shift_message(m, -cut) for m in after)),
+                        True))
+        self._pending = [(p, s) for p, s in pending if len(p.samples) or p.messages]
 
     def _no_answer(self, name: str, echoes: int) -> StationError:
         port = self.transport.name
@@ -315,8 +330,10 @@ class RigClient:
 
     def start(self) -> None:
         """Start streaming; sequence numbers start at 0. Samples still arriving from an
-        earlier stream, before the rig's reply, are discarded (:attr:`stale_samples`)."""
-        self.command("start", drop_earlier_samples=True)
+        earlier stream, before the rig's reply, are discarded (:attr:`stale_samples`), and so
+        are boot notices received before it: the handshake (identify, configure, start) has
+        dealt with that boot, so :meth:`read` does not take it for a reset in the stream."""
+        self.command("start", begins_stream=True)
         self.streaming = True
 
     def stop(self) -> int:
