@@ -124,9 +124,6 @@ class Bench:
             # earlier session left on the rig
             configure_for_runs(client, self.rate_sps)
             identity = client.identity
-            # Drain what arrived before streaming (the boot banner of a fresh rig), so the
-            # client does not take that old boot notice for a reset in the stream.
-            client.read(0.05)
         except BaseException:
             transport.close()
             raise
