@@ -118,9 +118,9 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError("the plot needs at least 30 columns and 6 rows")
         text = render_plot(estimates, width=width, height=args.height)
         if not sys.stdout.isatty():
-            import plotext
+            from station.reports.terminal import uncolorize
 
-            text = plotext.uncolorize(text)
+            text = uncolorize(text)
         print(text)
         for est in estimates:
             peak = int(est.forward_n.argmax())
@@ -151,24 +151,24 @@ def _write_csv(estimates, out) -> None:
             w.writerow(row)
 
 
-def render_plot(estimates, *, width: int, height: int) -> str:
-    """Press (solid colours) and release curves of each estimate, as terminal text (plotext 6)."""
-    import plotext as plt
+#: colours given to the estimates in turn, two each (press, release)
+_COLORS = ("red", "blue", "green", "magenta", "cyan", "yellow", "orange")
 
-    colors = ("red", "blue", "green", "magenta", "cyan", "yellow", "orange")
-    fig = plt.figure
-    fig.clear()
-    fig.theme("simple")
-    fig.plot_size(width, height)
-    fig.label("displacement (mm)", axis="x")
-    fig.label("force (N)", axis="y")
-    names = ", ".join(e.name for e in estimates[:3]) + (" ..." if len(estimates) > 3 else "")
-    fig.title(f"estimated FD curve ({estimates[0].mode}): {names}")
+
+def render_plot(estimates, *, width: int, height: int) -> str:
+    """Press and release curves of each estimate (a colour pair each), as terminal text.
+
+    Drawn as points on the estimate's displacement grid by
+    :func:`station.reports.terminal.render_fd`, which also drops NaN samples.
+    """
+    from station.reports.terminal import Series, render_fd
+
+    series = []
     for n, est in enumerate(estimates):
-        pair = (colors[(2 * n) % len(colors)], colors[(2 * n + 1) % len(colors)])
-        for ys, label, color in ((est.forward_n, "press", pair[0]), (est.reverse_n, "release", pair[1])):
-            marker = plt.marker("braille", pixel=plt.pixel(foreground=color))
-            sig = fig.signal(est.d_mm.tolist(), ys.tolist(), marker=marker)
-            sig.label(f"{est.name} {label}" if len(estimates) > 1 else label)
-            fig.draw(sig)
-    return fig.build().string()
+        pair = (_COLORS[(2 * n) % len(_COLORS)], _COLORS[(2 * n + 1) % len(_COLORS)])
+        for force_n, label, color in ((est.forward_n, "press", pair[0]), (est.reverse_n, "release", pair[1])):
+            series.append(Series(est.d_mm, force_n, f"{est.name} {label}" if len(estimates) > 1 else label,
+                                 color=color, lines=False))
+    names = ", ".join(e.name for e in estimates[:3]) + (" ..." if len(estimates) > 3 else "")
+    return render_fd(series, width, height, title=f"estimated FD curve ({estimates[0].mode}): {names}",
+                     xlabel="displacement (mm)", ylabel="force (N)")

@@ -70,36 +70,30 @@ def run(args: argparse.Namespace) -> int:
     text = render_plot(data, width=width, height=args.height,
                        title=f"{meta.get('sample')} cut {meta.get('cut')} ({meta.get('status')})")
     if not sys.stdout.isatty():
-        import plotext
+        from station.reports.terminal import uncolorize
 
-        text = plotext.uncolorize(text)
+        text = uncolorize(text)
     print(text)
     return 0
 
 
-def render_plot(data, *, width: int, height: int, title: str = "") -> str:
-    """The FD curve as terminal text: press red, release blue, rest grey (plotext 6 API)."""
-    import numpy as np
-    import plotext as plt
+#: how ``station show`` draws each stroke direction: (direction, legend label, colour)
+_DIRECTIONS = ((1, "press", "red"), (-1, "release", "blue"), (0, "rest", "gray"))
 
-    fig = plt.figure
-    fig.clear()
-    fig.theme("simple")
-    fig.plot_size(max(width, 30), max(height, 6))
-    fig.label("displacement (mm)", axis="x")
-    fig.label("force (N)", axis="y")
-    if title:
-        fig.title(title)
-    for direction, label, color in ((1, "press", "red"), (-1, "release", "blue"), (0, "rest", "gray")):
+
+def render_plot(data, *, width: int, height: int, title: str = "") -> str:
+    """The FD curve as terminal text: press red, release blue, rest grey, as points.
+
+    ``data`` is a run's sample table (``disp_mm``, ``force_n``, ``direction``); the drawing,
+    thinning and NaN handling are :func:`station.reports.terminal.render_fd`'s.
+    """
+    from station.reports.terminal import Series, render_fd
+
+    series = []
+    for direction, label, color in _DIRECTIONS:
         part = data[data["direction"] == direction]
-        x, y = part["disp_mm"].to_numpy(float), part["force_n"].to_numpy(float)
-        ok = np.isfinite(x) & np.isfinite(y)
-        x, y = x[ok], y[ok]
-        if len(x) < 1:
-            continue
-        step = max(1, len(x) // 3000)
-        marker = plt.marker("braille", pixel=plt.pixel(foreground=color))
-        sig = fig.signal(x[::step].tolist(), y[::step].tolist(), marker=marker)
-        sig.label(label)
-        fig.draw(sig)
-    return fig.build().string()
+        if len(part):
+            series.append(Series(part["disp_mm"].to_numpy(float), part["force_n"].to_numpy(float),
+                                 label, color=color, lines=False))
+    return render_fd(series, max(width, 30), height, title=title,
+                     xlabel="displacement (mm)", ylabel="force (N)")
