@@ -34,7 +34,7 @@ async def _until(pilot, condition, timeout_s=30.0, what="condition"):
         if condition():
             return
         await pilot.pause(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
+    raise AssertionError(f"timed out waiting for {what} (screen: {pilot.app.screen.__class__.__name__})")
 
 
 def _reviewing(app) -> bool:
@@ -81,7 +81,11 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("3")  # watch it on the Live screen: state, mounted profile, estimate
         state = lambda: str(app.screen.query_one("#live-state").render())  # noqa: E731
         pressed = lambda: (app.bench.trace().direction > 0).any()  # noqa: E731
-        await _until(pilot, lambda: "A (bumps) cut 1" in state() and pressed(), what="a press")
+        # the press window is short on a 3x rig; a finished recording has shown it too
+        await _until(
+            pilot, lambda: "A (bumps) cut 1" in state() and (pressed() or _reviewing(app)),
+            what="a press",
+        )
         assert app.bench.mounted_estimate is not None
         await pilot.press("2")
         await _until(pilot, lambda: _reviewing(app), what="cut 1 recorded")
