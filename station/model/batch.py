@@ -120,6 +120,7 @@ class MetricStats:
     mean: float | None
     sd: float | None
     cv: float | None
+    """SD over |mean|; None with fewer than two values or when |mean| <= SD (near zero)."""
 
     def to_dict(self) -> dict:
         return {"key": self.key, "label": self.label, "unit": self.unit,
@@ -183,7 +184,9 @@ def _stats(values: Sequence[float | None]) -> tuple[float | None, float | None, 
         return None, None, None
     mean = float(v.mean())
     sd = float(v.std(ddof=1)) if v.size > 1 else None
-    cv = sd / abs(mean) if sd is not None and mean != 0 else None
+    # A CV of a value near zero (a mean error, say) is noise over noise: none where the mean is
+    # within one SD of zero; the SD says what there is to say.
+    cv = sd / abs(mean) if sd is not None and abs(mean) > sd else None
     return mean, sd, cv
 
 

@@ -3,7 +3,12 @@
 The measured press and release samples (displacement zero at rest) are resampled onto the
 estimator's grid as bin means with counts (:func:`~station.model.curves.bin_curve`; empty bins
 stay empty). Press is compared with the estimate's forward curve, release with its reverse
-curve, over the bins that hold data. See ``docs/analysis.md`` for every definition.
+curve, over the bins that hold data. The bin at the rest position (d = 0) is left out of the
+errors: there the estimate steps up to the base spring's preload while the measured slider
+still rests on its stop, so its difference is the preload step (reported on its own as
+``preload_err_n``), not an error of the curve. Hysteresis is the loop area of each complete
+cycle on the samples (:mod:`station.model.hysteresis`). See ``docs/analysis.md`` for every
+definition.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from station.model.curves import (
     ranges_of,
     rest_zero_mm,
 )
+from station.model.hysteresis import hysteresis
 
 #: Default Weber fraction for force (a 10 % difference is just noticeable).
 DEFAULT_WEBER = 0.10
@@ -62,10 +68,10 @@ class CurveMetrics:
     direction: str
     """"press" (vs forward) or "release" (vs reverse)."""
     n_bins: int
-    """Grid points holding measured data."""
+    """Grid points compared: holding measured data, past the rest position."""
     n_samples: int
     coverage: float
-    """Fraction of the estimator's grid points holding data."""
+    """Fraction of the estimator's grid points past the rest position holding data."""
     rmse_n: float
     rmse_rel: float
     """RMSE over the estimate's peak |force|."""
@@ -80,6 +86,9 @@ class CurveMetrics:
     """b in measured = a·estimate + b (parallel offset), N."""
     perceptible_fraction: float
     """Fraction of the compared bins where the difference exceeds the JND."""
+    preload_err_n: float | None = None
+    """Measured − estimate at the rest position (d = 0), N: the preload step, not in the
+    errors above (None when that bin holds no data or is not on the grid)."""
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -192,11 +201,23 @@ class Comparison:
 # --------------------------------------------------------------------------------------------
 
 
+def rest_bins(d_mm: np.ndarray) -> np.ndarray:
+    """Mask of the grid points at the rest position (d <= 0), where the preload step is."""
+    return np.asarray(d_mm, dtype=float) <= 1e-9
+
+
 def curve_metrics(direction: str, meas: BinnedCurve, est_n: np.ndarray, jnd: JND) -> CurveMetrics:
-    """Errors of a binned measured curve against the estimate on the same grid."""
+    """Errors of a binned measured curve against the estimate on the same grid, past the rest
+    position (see the module docstring); the difference at d = 0 is ``preload_err_n``."""
     est = np.asarray(est_n, dtype=float)
-    ok = meas.filled & np.isfinite(est)
+    at_rest = rest_bins(meas.d_mm)
+    usable = meas.filled & np.isfinite(est)
+    ok = usable & ~at_rest
     n = int(np.count_nonzero(ok))
+    preload = None
+    if np.any(usable & at_rest):
+        i0 = int(np.flatnonzero(usable & at_rest)[-1])
+        preload = float(meas.force_n[i0] - est[i0])
     if n == 0:
         raise AnalysisError(f"compare: no {direction} samples inside the estimator's range")
     m, e, d = meas.force_n[ok], est[ok], meas.d_mm[ok]
@@ -211,7 +232,7 @@ def curve_metrics(direction: str, meas: BinnedCurve, est_n: np.ndarray, jnd: JND
         direction=direction,
         n_bins=n,
         n_samples=int(meas.count[ok].sum()),
-        coverage=n / est.size,
+        coverage=n / max(1, int(np.count_nonzero(~at_rest))),
         rmse_n=float(np.sqrt(np.mean(err * err))),
         rmse_rel=float(np.sqrt(np.mean(err * err))) / scale,
         max_err_n=float(abs(err[imax])),
@@ -221,6 +242,7 @@ def curve_metrics(direction: str, meas: BinnedCurve, est_n: np.ndarray, jnd: JND
         gain=float(gain),
         offset_n=float(offset),
         perceptible_fraction=float(np.mean(jnd.perceptible(err, e))),
+        preload_err_n=preload,
     )
 
 
@@ -328,7 +350,7 @@ def compare_samples(
     peak_est = float(np.max(fwd))
     ex = match_extrema(extrema(grid, fwd), extrema(grid, press.force_n), jnd)
 
-    h_meas = area_between(grid, press.force_n, release.force_n) if rm is not None else None
+    h_meas = hysteresis(x, y, direction).mean_nmm
     h_est = area_between(grid, fwd, rev)
     thr = stick_threshold_n if stick_threshold_n is not None else max(0.02, 0.02 * peak_meas)
     st_meas = measured_sticking(press, release, threshold_n=thr)

@@ -6,7 +6,12 @@ here reads a run file; :mod:`station.cli.fit` and the reports turn runs into arr
 Methods (see ``docs/analysis.md``):
 
 - :func:`fit_line` fits ``F = k x`` (through the origin, as the paper) or ``F = k x + b``, and
-  gives R², the residual RMS and the range used.
+  gives k's standard error, R², the residual RMS and the range used; optionally weighted.
+- :func:`density_weights` weights samples by the displacement each one stands for, so that a
+  slow stretch of a stroke (many samples) counts no more than a fast one.
+- :func:`fit_spring` fits press and release separately and pools them with equal weight per
+  direction and density weights within each, so neither the hysteresis (press above release)
+  nor how densely either direction was sampled can bias the pooled k.
 - :func:`auto_fit_range` chooses the linear part of a loading curve, leaving out the contact
   onset (slack, seating) and a bottom-out, in the spirit of Bluehill's automatic slope.
 - :func:`correction_factor` is the paper's best-fit multiplier between simulated and measured
@@ -55,6 +60,8 @@ class LinearFit:
     n_points: int
     range_mm: tuple[float, float]
     """Deflection range the fit used, mm."""
+    k_se_n_per_mm: float = float("nan")
+    """Standard error of the slope, N/mm (NaN with too few points for one)."""
 
     def predict(self, x_mm: np.ndarray) -> np.ndarray:
         return self.k_n_per_mm * np.asarray(x_mm, dtype=float) + self.intercept_n
@@ -68,7 +75,23 @@ class LinearFit:
             "residual_rms_n": self.residual_rms_n,
             "n_points": self.n_points,
             "range_mm": list(self.range_mm),
+            "k_se_n_per_mm": self.k_se_n_per_mm,
         }
+
+
+@dataclass(frozen=True)
+class DirectionFit:
+    """The spring coefficient from one stroke direction of a sample (same range and zero)."""
+
+    direction: str
+    """"press" (loading) or "release" (unloading)."""
+    k_n_per_mm: float
+    k_se_n_per_mm: float
+    n_points: int
+    r2: float
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
 
 
 @dataclass(frozen=True)
@@ -99,6 +122,16 @@ class SpringFit:
     """Slope of the FEA data over the fit range (or the table slope), N/mm."""
     strokes: tuple["SpringFit", ...] = field(default=())
     """Per-stroke fits of the same sample (empty for a stroke fit)."""
+    directions: tuple[DirectionFit, ...] = field(default=())
+    """Press and release fitted on their own (empty when the samples carry no direction)."""
+
+    @property
+    def k_se_n_per_mm(self) -> float:
+        """Standard error of ``k_n_per_mm``, N/mm."""
+        return self.primary.k_se_n_per_mm
+
+    def direction(self, name: str) -> DirectionFit | None:
+        return next((d for d in self.directions if d.direction == name), None)
 
     @property
     def primary(self) -> LinearFit:
@@ -121,6 +154,7 @@ class SpringFit:
         out = {
             "label": self.label,
             "k_n_per_mm": self.k_n_per_mm,
+            "k_se_n_per_mm": self.k_se_n_per_mm,
             "r2": self.r2,
             "residual_rms_n": self.residual_rms_n,
             "range_mm": list(self.range_mm),
@@ -135,6 +169,8 @@ class SpringFit:
             out["fea_slope_n_per_mm"] = self.fea_slope_n_per_mm
         if self.strokes:
             out["strokes"] = [s.to_dict() for s in self.strokes]
+        if self.directions:
+            out["directions"] = {d.direction: d.to_dict() for d in self.directions}
         return out
 
 
@@ -196,40 +232,52 @@ def fit_line(
     *,
     through_origin: bool = True,
     min_points: int = MIN_FIT_POINTS,
+    weights: np.ndarray | None = None,
 ) -> LinearFit:
     """Least-squares line of ``force_n`` on ``x_mm``; NaNs are ignored.
 
-    Raises :class:`AnalysisError` when fewer than ``min_points`` finite points remain or the
-    deflections do not vary.
+    ``weights`` (>= 0, any scale) makes it a weighted fit: R², the residual RMS and the slope's
+    standard error are then weighted too (weights rescaled to mean 1, so that with equal
+    weights every number is the unweighted one). Raises :class:`AnalysisError` when fewer than
+    ``min_points`` finite points remain or the deflections do not vary.
     """
     x = np.asarray(x_mm, dtype=float).ravel()
     y = np.asarray(force_n, dtype=float).ravel()
     if x.shape != y.shape:
         raise AnalysisError("fit: deflection and force arrays differ in length")
-    ok = np.isfinite(x) & np.isfinite(y)
-    x, y = x[ok], y[ok]
+    w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float).ravel()
+    if w.shape != x.shape:
+        raise AnalysisError("fit: weights and samples differ in length")
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(w) & (w >= 0)
+    x, y, w = x[ok], y[ok], w[ok]
     if x.size < min_points:
         raise AnalysisError(f"fit: only {x.size} usable points (need at least {min_points})")
+    if not np.sum(w) > 0:
+        raise AnalysisError("fit: every weight is zero")
+    w = w * (w.size / float(np.sum(w)))
     if through_origin:
-        sxx = float(np.dot(x, x))
+        sxx = float(np.dot(w * x, x))
         if sxx <= 0.0:
             raise AnalysisError("fit: all deflections are zero")
-        k = float(np.dot(x, y)) / sxx
+        k = float(np.dot(w * x, y)) / sxx
         b = 0.0
         resid = y - k * x
-        ss_tot = float(np.dot(y, y))
+        ss_tot = float(np.dot(w * y, y))
+        dof = x.size - 1
     else:
-        xm, ym = float(x.mean()), float(y.mean())
+        xm, ym = float(np.dot(w, x) / w.size), float(np.dot(w, y) / w.size)
         dx = x - xm
-        sxx = float(np.dot(dx, dx))
+        sxx = float(np.dot(w * dx, dx))
         if sxx <= 0.0:
             raise AnalysisError("fit: the deflection does not vary over the fit range")
-        k = float(np.dot(dx, y - ym)) / sxx
+        k = float(np.dot(w * dx, y - ym)) / sxx
         b = ym - k * xm
         resid = y - (k * x + b)
-        ss_tot = float(np.dot(y - ym, y - ym))
-    ss_res = float(np.dot(resid, resid))
+        ss_tot = float(np.dot(w * (y - ym), y - ym))
+        dof = x.size - 2
+    ss_res = float(np.dot(w * resid, resid))
     r2 = 1.0 - ss_res / ss_tot if ss_tot > 0.0 else (1.0 if ss_res == 0.0 else 0.0)
+    se = math.sqrt(ss_res / dof / sxx) if dof > 0 else float("nan")
     return LinearFit(
         k_n_per_mm=k,
         intercept_n=b,
@@ -238,7 +286,49 @@ def fit_line(
         residual_rms_n=math.sqrt(ss_res / x.size),
         n_points=int(x.size),
         range_mm=(float(x.min()), float(x.max())),
+        k_se_n_per_mm=se,
     )
+
+
+def density_weights(x_mm: np.ndarray) -> np.ndarray:
+    """Weight of each sample: the stretch of displacement it stands for, mm.
+
+    Half the distance to its neighbours in sorted order (the end samples get half their one
+    gap), so samples piled up at one place — a slow stretch, a dwell — share the weight of
+    that place instead of each counting in full: a least-squares fit with these weights
+    approximates the integral over the displacement, whatever the sampling density.
+    """
+    x = np.asarray(x_mm, dtype=float).ravel()
+    if x.size < 2:
+        return np.ones_like(x)
+    order = np.argsort(x, kind="stable")
+    xs = x[order]
+    gaps = np.diff(xs)
+    cell = np.empty_like(xs)
+    cell[0] = gaps[0] / 2
+    cell[-1] = gaps[-1] / 2
+    cell[1:-1] = (gaps[:-1] + gaps[1:]) / 2
+    out = np.empty_like(x)
+    out[order] = cell
+    if not np.sum(out) > 0:
+        return np.ones_like(x)
+    return out
+
+
+def direction_weights(x_mm: np.ndarray, direction: np.ndarray | None) -> np.ndarray:
+    """Density weights within each direction (+1 press, -1 release), each direction's weights
+    summing to the same total, so both count alike however many samples either has."""
+    x = np.asarray(x_mm, dtype=float).ravel()
+    if direction is None:
+        w = density_weights(x)
+        return w / np.sum(w) if np.sum(w) > 0 else w
+    d = np.asarray(direction).ravel()
+    w = np.zeros_like(x)
+    groups = [g for g in (d > 0, d < 0) if np.count_nonzero(g) >= 2]
+    for g in groups:
+        dw = density_weights(x[g])
+        w[g] = dw / np.sum(dw) / len(groups) if np.sum(dw) > 0 else 1.0 / np.count_nonzero(g) / len(groups)
+    return w
 
 
 def auto_fit_range(
@@ -317,15 +407,20 @@ def fit_spring(
     fea: FEACurve | None = None,
     fea_slope_n_per_mm: float | None = None,
     zero: str = "onset",
-    strokes: Sequence[tuple[np.ndarray, np.ndarray]] = (),
+    strokes: Sequence[tuple[np.ndarray, ...]] = (),
+    direction: np.ndarray | None = None,
 ) -> SpringFit:
     """Fit one spring sample: both lines, and the correction factor if FEA data is given.
 
-    ``x_mm``/``force_n`` are the samples to fit (recorded displacement, mm; force, N).
-    ``fit_range_mm`` is a manual range of recorded displacement; otherwise
-    :func:`auto_fit_range` chooses it. The same range is used for the per-stroke fits given as
-    ``strokes`` (pairs of arrays). The FEA force is evaluated at the deflection (see
-    :class:`SpringFit` for its zero).
+    ``x_mm``/``force_n`` are the samples to fit (recorded displacement, mm; force, N), and
+    ``direction`` their stroke labels (+1 press, -1 release) when known: then press and release
+    are also fitted on their own (``directions``), and the pooled fit weights the samples by
+    :func:`direction_weights` (equal weight per direction, density weights within), so that
+    neither the hysteresis nor the sampling density can bias it. Without labels the samples
+    are density-weighted as one set. ``fit_range_mm`` is a manual range of recorded
+    displacement; otherwise :func:`auto_fit_range` chooses it. The same range is used for the per-stroke fits given as ``strokes`` (tuples of
+    displacement, force and optionally direction arrays). The FEA force is evaluated at the
+    deflection (see :class:`SpringFit` for its zero).
     """
     if fea is not None and fea_slope_n_per_mm is not None:
         raise AnalysisError("fit: give either an FEA curve or an FEA slope, not both")
@@ -335,20 +430,37 @@ def fit_spring(
         raise AnalysisError("fit: the FEA slope must be positive (N/mm)")
     x = np.asarray(x_mm, dtype=float)
     y = np.asarray(force_n, dtype=float)
+    dirn = None if direction is None else np.asarray(direction).ravel()
+    if dirn is not None and dirn.shape != x.shape:
+        raise AnalysisError("fit: direction labels and samples differ in length")
     lo, hi = fit_range_mm if fit_range_mm is not None else auto_fit_range(x, y)
     if not lo < hi:
         raise AnalysisError(f"fit: empty fit range {lo:g}..{hi:g} mm")
 
-    def one(xs: np.ndarray, ys: np.ndarray, name: str, subs: tuple[SpringFit, ...]) -> SpringFit:
+    def one(xs: np.ndarray, ys: np.ndarray, ds: np.ndarray | None, name: str,
+            subs: tuple[SpringFit, ...]) -> SpringFit:
         sel = (xs >= lo) & (xs <= hi)
         xs, ys = xs[sel], ys[sel]
-        origin = fit_line(xs, ys, through_origin=True)
-        inter = fit_line(xs, ys, through_origin=False)
+        ds = None if ds is None else ds[sel]
+        w = direction_weights(xs, ds)
+        origin = fit_line(xs, ys, through_origin=True, weights=w)
+        inter = fit_line(xs, ys, through_origin=False, weights=w)
         if zero == "onset":
             k = inter.k_n_per_mm
             onset = -inter.intercept_n / k if k != 0 else 0.0
         else:
             k, onset = origin.k_n_per_mm, 0.0
+        dirs: list[DirectionFit] = []
+        if ds is not None:
+            for dname, g in (("press", ds > 0), ("release", ds < 0)):
+                if np.count_nonzero(g) < MIN_FIT_POINTS:
+                    continue
+                try:
+                    lf = fit_line(xs[g], ys[g], through_origin=zero != "onset",
+                                  weights=density_weights(xs[g]))
+                except AnalysisError:
+                    continue
+                dirs.append(DirectionFit(dname, lf.k_n_per_mm, lf.k_se_n_per_mm, lf.n_points, lf.r2))
         defl = xs - onset
         factor = slope = None
         if fea is not None:
@@ -360,31 +472,36 @@ def fit_spring(
                     f"fit: the FEA data ({fea.disp_mm.min():g}..{fea.disp_mm.max():g} mm) "
                     f"does not cover the fit range {lo - onset:g}..{hi - onset:g} mm of deflection"
                 )
-            factor = correction_factor(ys[inside], sim[inside])
+            factor = correction_factor(ys[inside], sim[inside], weights=w[inside])
             slope = fit_line(defl[inside], sim[inside], through_origin=True).k_n_per_mm
         elif fea_slope_n_per_mm is not None:
-            factor = correction_factor(ys, fea_slope_n_per_mm * defl)
+            factor = correction_factor(ys, fea_slope_n_per_mm * defl, weights=w)
             slope = float(fea_slope_n_per_mm)
-        return SpringFit(name, k, onset, zero, origin, inter, factor, slope, subs)
+        return SpringFit(name, k, onset, zero, origin, inter, factor, slope, subs, tuple(dirs))
 
     stroke_fits = tuple(
-        one(np.asarray(sx, float), np.asarray(sy, float), f"{label} stroke {i + 1}", ())
-        for i, (sx, sy) in enumerate(strokes)
+        one(np.asarray(st[0], float), np.asarray(st[1], float),
+            None if len(st) < 3 or st[2] is None else np.asarray(st[2]).ravel(),
+            f"{label} stroke {i + 1}", ())
+        for i, st in enumerate(strokes)
     )
-    return one(x, y, label, stroke_fits)
+    return one(x, y, dirn, label, stroke_fits)
 
 
-def correction_factor(force_meas_n: np.ndarray, force_sim_n: np.ndarray) -> float:
-    """Best-fit multiplier c minimizing Σ(F_meas − c·F_sim)²: c = Σ(F_meas·F_sim)/Σ(F_sim²)."""
+def correction_factor(force_meas_n: np.ndarray, force_sim_n: np.ndarray,
+                      weights: np.ndarray | None = None) -> float:
+    """Best-fit multiplier c minimizing Σw(F_meas − c·F_sim)²: c = Σw·F_meas·F_sim / Σw·F_sim²
+    (the paper's, with w = 1; the spring fit passes its sample weights)."""
     m = np.asarray(force_meas_n, dtype=float).ravel()
     s = np.asarray(force_sim_n, dtype=float).ravel()
     if m.shape != s.shape:
         raise AnalysisError("correction factor: measured and simulated forces differ in length")
-    ok = np.isfinite(m) & np.isfinite(s)
-    den = float(np.dot(s[ok], s[ok]))
+    w = np.ones_like(m) if weights is None else np.asarray(weights, dtype=float).ravel()
+    ok = np.isfinite(m) & np.isfinite(s) & np.isfinite(w)
+    den = float(np.dot(w[ok] * s[ok], s[ok]))
     if den <= 0.0:
         raise AnalysisError("correction factor: the simulated forces are all zero")
-    return float(np.dot(m[ok], s[ok])) / den
+    return float(np.dot(w[ok] * m[ok], s[ok])) / den
 
 
 def summarize_factors(kind: str, fits: Sequence[SpringFit]) -> FactorSummary:

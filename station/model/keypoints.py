@@ -3,8 +3,8 @@
 From the samples of one run (displacement in mm from rest, force in N, the stroke direction and
 the optional contact channel): the maximum force and where it is, the tactile peak and the force
 drop after it, the actuation and release points where the contact switch closes and opens, the
-bottom-out and the force at a given displacement. Hysteresis is the area between the mean press
-and mean release curves (N·mm).
+bottom-out and the force at a given displacement. Hysteresis is the loop area ∮F dx of each
+complete press/release cycle on the samples themselves (:mod:`station.model.hysteresis`), N·mm.
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ from scipy.signal import find_peaks
 from station.errors import AnalysisError
 from station.model.curves import (
     BinnedCurve,
-    area_between,
     bin_curve,
     direction_masks,
     ranges_of,
     rest_zero_mm,
 )
+from station.model.hysteresis import hysteresis as loop_hysteresis
 
 #: Grid step for the binned curves used by the key points, mm.
 KEYPOINT_STEP_MM = 0.1
@@ -68,12 +68,14 @@ class KeyPoints:
     release_point: Point | None
     """Release sample where the contact channel opens again."""
     hysteresis_nmm: float | None
-    """Area between mean press and mean release curves, N·mm."""
+    """Mean loop area ∮F dx over the complete press/release cycles, N·mm (None without one)."""
     travel_mm: float
     """Largest displacement reached, mm from the rest position (in either frame)."""
     has_contact_channel: bool
     press_curve: BinnedCurve | None = None
     release_curve: BinnedCurve | None = None
+    hysteresis_cycles_nmm: tuple[float, ...] = ()
+    """Loop area of each complete cycle, N·mm, in recording order."""
 
     @property
     def drop_n(self) -> float | None:
@@ -116,6 +118,7 @@ class KeyPoints:
             "bottom_out": p(self.bottom_out),
             "travel_mm": self.travel_mm,
             "hysteresis_nmm": self.hysteresis_nmm,
+            "hysteresis_cycles_nmm": list(self.hysteresis_cycles_nmm),
             "has_contact_channel": self.has_contact_channel,
             "actuation": p(self.actuation),
             "release_point": p(self.release_point),
@@ -232,7 +235,7 @@ def key_points(
 
     press_curve = release_curve = None
     tact = valley = bottom = None
-    hyst = None
+    loops = loop_hysteresis(np.where(finite, x, np.nan), np.where(finite, y, np.nan), direction)
     if np.count_nonzero(press) >= 2 and travel > 0:
         grid = np.arange(0.0, travel + step_mm / 2, step_mm)
         if grid.size >= 2:
@@ -241,7 +244,6 @@ def key_points(
             tact, valley = tactile(press_curve, until_mm=None if bottom is None else bottom.disp_mm)
             if np.count_nonzero(release) >= 2:
                 release_curve = bin_curve(x[release], y[release], grid)
-                hyst = area_between(grid, press_curve.force_n, release_curve.force_n)
 
     has_contact = False
     actuation = release_pt = None
@@ -270,9 +272,10 @@ def key_points(
         bottom_out=None if bottom is None else pt(bottom.disp_mm, bottom.force_n),
         actuation=actuation,
         release_point=release_pt,
-        hysteresis_nmm=hyst,
+        hysteresis_nmm=loops.mean_nmm,
         travel_mm=travel,
         has_contact_channel=has_contact,
         press_curve=press_curve,
         release_curve=release_curve,
+        hysteresis_cycles_nmm=loops.areas_nmm,
     )

@@ -179,41 +179,56 @@ def cycle_bounds(a: RunArrays, *, min_span: float = 0.5) -> list[tuple[int, int]
     return list(zip(starts, ends))
 
 
-def spring_samples(run: Any, which: str = "both") -> tuple[np.ndarray, np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
-    """Samples for a spring fit: all loading and unloading samples (``which="both"``, whose
-    mean cancels the material's hysteresis), or only ``press`` / ``release``; and per stroke."""
+def spring_samples(run: Any, which: str = "both") -> tuple[np.ndarray, np.ndarray, list[tuple[np.ndarray, ...]], np.ndarray]:
+    """Samples for a spring fit: all loading and unloading samples (``which="both"``), or only
+    ``press`` / ``release``; per stroke (displacement, force, direction); and the direction of
+    each sample (+1 press, -1 release), which the fit uses to weight both directions alike."""
     a = run_arrays(run)
     press, release = direction_masks(a.disp_mm, a.direction)
     sel = {"both": press | release, "press": press, "release": release}[which]
-    x, y = a.disp_mm[sel], a.force_n[sel]
+    labels = np.where(press, 1, np.where(release, -1, 0)).astype(np.int8)
+    x, y, d = a.disp_mm[sel], a.force_n[sel], labels[sel]
     strokes = []
     for lo, hi in cycle_bounds(a):
         m = sel.copy()
         m[:lo] = False
         m[hi:] = False
         if np.count_nonzero(m) >= 10:
-            strokes.append((a.disp_mm[m], a.force_n[m]))
+            strokes.append((a.disp_mm[m], a.force_n[m], labels[m]))
     ok = np.isfinite(x) & np.isfinite(y)
-    return x[ok], y[ok], strokes
+    return x[ok], y[ok], strokes, d[ok]
 
 
 def fit_run(run: Any, *, kind: str | None = None, fea: FEACurve | None = None,
             fea_slope_n_per_mm: float | None = None, fit_range_mm: tuple[float, float] | None = None,
             which: str = "both", zero: str = "onset", use_table: bool = True) -> tuple[SpringFit, SpringInfo | None]:
     """Fit one spring run. Without ``fea``/``fea_slope_n_per_mm`` the FEA slope of the spring
-    named in the run (paper table) gives the correction factor, when ``use_table``."""
+    named in the run (paper table) gives the correction factor, when ``use_table``.
+
+    A run that is a mechanism (it stores a profile or mechanism, or was recorded on the station's
+    mechanism rig; imports name no rig) is refused unless ``kind`` says which spring it is to be read as: its curve
+    is the profile's, and a line through it means nothing."""
     info = spring_info(run, kind)
-    if info is None and getattr(run, "mechanism", None) is None:
-        # a run of neither a mechanism nor a named spring, fitted as a spring: the side spring
-        # is the station's default specimen (marked assumed, like an unnamed variant)
+    if info is None:
+        rig = str(run.meta.get("rig") or "")
+        imported = str(run.meta.get("source") or "").startswith("import:")
+        if getattr(run, "mechanism", None) is not None or (rig == "mechanism" and not imported):
+            raise AnalysisError(
+                f"{Path(run.path).name} is a mechanism run (rig {rig or '?'}"
+                + (f", profile {run.mechanism.label}" if getattr(run, "mechanism", None) is not None
+                   and getattr(run.mechanism, "label", None) else "")
+                + "), not a spring run; fit spring runs, or give --kind side|base to read it as one")
+        # a run of neither a mechanism nor a named spring (an import), fitted as a spring: the
+        # side spring is the station's default specimen (marked assumed, like an unnamed variant)
         side = spring_info(run, "side")
         info = None if side is None else replace(side, assumed=True)
-    x, y, strokes = spring_samples(run, which)
+    x, y, strokes, dirn = spring_samples(run, which)
     if fea is None and fea_slope_n_per_mm is None and use_table and info is not None:
         fea_slope_n_per_mm = info.fea_slope_n_per_mm
     try:
         fit = fit_spring(x, y, label=run_label(run), fit_range_mm=fit_range_mm, fea=fea,
-                         fea_slope_n_per_mm=fea_slope_n_per_mm, zero=zero, strokes=strokes)
+                         fea_slope_n_per_mm=fea_slope_n_per_mm, zero=zero, strokes=strokes,
+                         direction=dirn if which == "both" else None)
     except AnalysisError as exc:
         raise AnalysisError(f"{Path(run.path).name}: {exc}") from exc
     return fit, info
@@ -421,7 +436,7 @@ def collect_batch(
             except StationError as exc:
                 skipped.append(f"{Path(r.path).name}: not fitted ({exc})")
                 continue
-            x, y, _ = spring_samples(r)
+            x, y, _, _ = spring_samples(r)
             fits.append(fit)
             infos.append(info)
             ok_runs.append(r)
