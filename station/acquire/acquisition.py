@@ -472,6 +472,7 @@ def start_run(
     **writer_kwargs: Any,
 ) -> Acquisition:
     """Create the run file (with the rig's identity and the calibration) and start acquiring."""
+    from station.storage.provenance import read_virtual_note
     from station.storage.writer import RunWriter
 
     configure_for_runs(client, settings.rate_sps)
@@ -484,10 +485,14 @@ def start_run(
                                           "start_tolerance_mm": settings.segment.start_tolerance_mm}}
     if tare_info is not None:
         extra["tare"] = tare_info.__dict__
+    port = getattr(getattr(client, "transport", None), "name", None)
+    virtual = read_virtual_note(port)
+    if virtual is not None:
+        extra["virtual_rig"] = virtual
     writer = RunWriter.create(
         runs_dir, sample=sample, batch=batch, cut=cut, operator=operator, mechanism=mechanism,
         rig=rig, spring=spring, calibration=calibration, firmware=firmware,
-        source=f"rig:{getattr(getattr(client, 'transport', None), 'name', '?')}", profile=profile,
+        source=f"rig:{port or '?'}", profile=profile,
         extra=extra, **writer_kwargs,
     )
     return Acquisition(client, writer, calibration, settings=settings, on_rows=on_rows).start()

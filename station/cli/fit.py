@@ -1,6 +1,8 @@
 """``station fit RUN [RUN ...]``: spring coefficients and simulation-to-physical factors.
 
-Each run is one spring sample. The correction factor uses, in order: ``--fea FILE`` (an FEA
+Each run is one spring sample; press and release are fitted apart and pooled with equal weight
+(see :func:`station.model.fit.fit_spring`). A mechanism run is refused unless ``--kind`` says
+which spring to read it as. The correction factor uses, in order: ``--fea FILE`` (an FEA
 displacement vs reaction-force CSV), ``--fea-slope K``, or the FEA slope of the spring variant
 named in the run (paper tables). ``--table-out FILE`` writes a lab-calibrated spring table.
 """
@@ -26,7 +28,8 @@ def _range(text: str) -> tuple[float, float]:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run", metavar="RUN", nargs="+", help="spring run file(s) (.h5), one per sample")
-    parser.add_argument("--kind", choices=("side", "base"), help="spring family (default: from the run)")
+    parser.add_argument("--kind", choices=("side", "base"),
+                        help="spring family (default: from the run; needed to fit a mechanism run as a spring)")
     fea = parser.add_mutually_exclusive_group()
     fea.add_argument("--fea-slope", type=float, metavar="K", help="FEA slope, N/mm")
     fea.add_argument("--fea", metavar="FILE", help="FEA CSV: displacement vs reaction force (Fusion 360 export)")
@@ -113,6 +116,8 @@ def run(args: argparse.Namespace) -> int:
         rng = f"{f.range_mm[0]:.2f}–{f.range_mm[1]:.2f}"
         print(f"{f.label[:24]:<24} {((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
               f"{f.residual_rms_n:>8.4f} {f.onset_mm:>7.3f} {rng:>13} {fea_s:>7} {fac:>7}")
+        print(f"{'':<24}   k {f.k_n_per_mm:.4f} ± {f.k_se_n_per_mm:.4f} N/mm (standard error)"
+              + "".join(f"; {d.direction} {d.k_n_per_mm:.4f} ± {d.k_se_n_per_mm:.4f}" for d in f.directions))
         if f.strokes:
             print(f"{'':<24}   per stroke: k " + ", ".join(f"{x.k_n_per_mm:.4f}" for x in f.strokes) + " N/mm")
     s = summary

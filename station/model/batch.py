@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from station.errors import AnalysisError
-from station.model.compare import JND, Comparison, compare_samples
+from station.model.compare import JND, Comparison, compare_samples, rest_bins
 from station.model.curves import BinnedCurve, bin_curve, direction_masks, rest_zero_mm
 from station.model.keypoints import KeyPoints, key_points
 
@@ -74,6 +74,8 @@ class Limits:
     golden_run: str | None = None
     """A golden run file whose mean press curve becomes the golden curve (resolved by the
     caller that can read runs, :func:`station.reports.collect.resolve_limits`)."""
+    source: str = "limits file"
+    """Where the limits come from, for the report: "default (JND band)" or the file's name."""
 
     def __post_init__(self) -> None:
         if self.reference not in ("estimate", "golden"):
@@ -94,6 +96,19 @@ class Limits:
         else:
             ref = np.asarray(estimate_n, dtype=float)
         return ref, np.maximum(self.tolerance_rel * np.abs(ref), self.tolerance_n)
+
+
+#: Share of a cut's press curve that must lie inside the default band (the JND band).
+DEFAULT_MIN_INSIDE = 0.90
+
+
+def default_limits(jnd: JND | None = None) -> Limits:
+    """The verdict when no limits file is given: a cut passes when at least 90 % of its press
+    curve (past the rest position) differs from the estimate's forward curve by no more than a
+    hand can feel, the JND max(weber·|F|, floor) (10 %, 0.05 N by default)."""
+    jnd = jnd or JND()
+    return Limits(tolerance_rel=jnd.weber, tolerance_n=jnd.floor_n, reference="estimate",
+                  min_inside=DEFAULT_MIN_INSIDE, source="default (JND band around the estimate)")
 
 
 @dataclass(frozen=True)
@@ -301,9 +316,12 @@ def summarize_profile(
 
     results, press_rows, rel_rows = [], [], []
     ref = half = None
+    flags: list[str] = []
+    if limits is not None and limits.reference == "estimate" and estimate is None:
+        flags.append("no estimate (no profile in the run files), so no verdict against one")
+        limits = None
     if limits is not None:
         ref, half = limits.band(grid, None if estimate is None else estimate.forward_n)
-    flags: list[str] = []
     for c, x in zip(cuts, zeroed):
         y = np.asarray(c.force_n, dtype=float)
         kp = key_points(c.disp_mm, y, direction=c.direction, contact=c.contact, frame="rest")
@@ -319,7 +337,7 @@ def summarize_profile(
                 flags.append(f"cut {c.label}: not compared ({exc})")
         inside = passed = None
         if ref is not None:
-            ok = press.filled & np.isfinite(ref)
+            ok = press.filled & np.isfinite(ref) & ~rest_bins(grid)
             if np.any(ok):
                 inside = float(np.mean(np.abs(press.force_n[ok] - ref[ok]) <= half[ok]))
                 passed = inside >= limits.min_inside
@@ -367,7 +385,8 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
 
     Each entry holds the fields of :class:`Limits`; a golden curve is given inline as
     ``"golden": [[d_mm, force_n], ...]`` or as ``"golden_run": "path/to/run.h5"`` (relative to
-    the limits file). The key ``"*"`` in the result is the default.
+    the limits file). The key ``"*"`` in the result is the file's default; profiles that the
+    file does not cover get :func:`default_limits` (see ``docs/reports.md``).
     """
     p = Path(path)
     try:
@@ -376,8 +395,16 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
         raise AnalysisError(f"cannot read limits file {p}: {exc.strerror or exc}") from exc
     except json.JSONDecodeError as exc:
         raise AnalysisError(f"limits file {p} is not JSON: {exc.msg} at line {exc.lineno}") from exc
+    except (UnicodeDecodeError, RecursionError):
+        raise AnalysisError(f"limits file {p} is not UTF-8 JSON of a sane depth") from None
     if not isinstance(doc, dict):
         raise AnalysisError(f"limits file {p}: expected a JSON object")
+    unknown = set(doc) - {"default", "profiles", "comment"}
+    if unknown:
+        raise AnalysisError(f"limits file {p}: unknown top-level keys: {', '.join(sorted(unknown))} "
+                            "(expected default, profiles)")
+    if not isinstance(doc.get("profiles") or {}, dict):
+        raise AnalysisError(f"limits file {p}: profiles must be an object of profile name -> limits")
 
     def one(entry: Any, where: str) -> Limits:
         if not isinstance(entry, dict):
@@ -385,6 +412,9 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
         e = dict(entry)
         golden = e.pop("golden", None)
         allowed = {"tolerance_rel", "tolerance_n", "reference", "min_inside", "golden_run"}
+        for key in ("tolerance_rel", "tolerance_n", "min_inside"):
+            if key in e and (isinstance(e[key], bool) or not isinstance(e[key], (int, float))):
+                raise AnalysisError(f"limits file {p}: {where}.{key} must be a number, not {e[key]!r}")
         unknown = set(e) - allowed
         if unknown:
             raise AnalysisError(f"limits file {p}: unknown keys in {where}: {', '.join(sorted(unknown))}")
@@ -400,7 +430,7 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
             run_path = Path(str(e["golden_run"]))
             e["golden_run"] = str(run_path if run_path.is_absolute() else p.parent / run_path)
             e.setdefault("reference", "golden")
-        return Limits(**e)
+        return Limits(**e, source=f"limits file {p.name}")
 
     out = {}
     if "default" in doc:

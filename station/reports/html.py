@@ -16,6 +16,7 @@ from typing import Any, Iterable, Sequence
 from station import __version__
 from station.model.batch import ProfileSummary
 from station.reports.collect import BatchData, SpringFamily
+from station.storage.provenance import firmware_label, rig_label, truth_summary, virtual_rig_of
 
 CSS = """
 :root { --ink:#1f2328; --muted:#57606a; --rule:#d0d7de; --soft:#f6f8fa; --accent:#0a4a7a;
@@ -166,6 +167,37 @@ def _when(iso: str) -> str:
     return t.strftime("%Y-%m-%d %H:%M UTC")
 
 
+def any_virtual(data: BatchData) -> bool:
+    """Was any run of the batch recorded on the virtual rig (simulated data)?"""
+    return any(virtual_rig_of(r.meta) is not None for r in data.runs)
+
+
+def rig_kinds(data: BatchData) -> list[str]:
+    """"21 run(s) on the virtual rig (seed 0)", "3 run(s) on a physical rig", ... ."""
+    counts: dict[str, int] = {}
+    for r in data.runs:
+        note = virtual_rig_of(r.meta)
+        if note is not None:
+            key = f"the virtual rig (simulated data; seed {note.get('seed')}" + (
+                f", faults {note['faults']}" if note.get("faults") else "") + ")"
+        else:
+            label = rig_label(r.meta)
+            key = "a physical rig" if label == "physical rig" else label
+        counts[key] = counts.get(key, 0) + 1
+    return [f"{n} run(s) on {k}" if not k.startswith("imported") else f"{n} run(s) {k}"
+            for k, n in counts.items()]
+
+
+def virtual_truths(data: BatchData) -> list[str]:
+    """Per virtual run: the truth the simulator used for that cut."""
+    out = []
+    for r in data.runs:
+        note = virtual_rig_of(r.meta)
+        if note is not None:
+            out.append(f"{Path(r.path).name}: {truth_summary(note)}")
+    return out
+
+
 def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
     metas = [r.meta for r in data.runs]
     starts = sorted(_when(str(m.get("start_time"))) for m in metas if m.get("start_time"))
@@ -182,7 +214,9 @@ def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
         ("Measured", join([f"{starts[0]} to {ends[-1] if ends else '…'}"] if starts else [])),
         ("Operators", join(_distinct(m.get("operator") for m in metas))),
         ("Station versions", join(_distinct(m.get("station_version") for m in metas))),
-        ("Firmware", join(_distinct(m.get("firmware") for m in metas))),
+        ("Rig", join(rig_kinds(data))),
+        *([("Virtual rig truth", join(virtual_truths(data)))] if any_virtual(data) else []),
+        ("Firmware", join(_distinct(firmware_label(m.get("firmware")) for m in metas))),
         ("Calibrations", join(_distinct(m.get("calibration") for m in metas))),
         ("Estimates", esc(data.estimator) if data.estimator else '<span class="muted">—</span>'),
         ("Rigs and sources", join(_distinct(f"{m.get('rig') or '?'} / {m.get('source') or '?'}" for m in metas))),

@@ -502,6 +502,7 @@ class VirtualRig:
             self._dir = Path(tempfile.mkdtemp(prefix="station-sim-"))
             link = self._dir / "rig"
         self.link = PtyLink(link, self.ledger)
+        self._source = source
         self.clock = RigClock(time_scale)
         self.faults = WireFaults(plan, self.ledger, random.Random(seed))
         self.machine = Machine(
@@ -536,6 +537,7 @@ class VirtualRig:
         if self._thread is not None:
             raise SimulationError("the virtual rig is already running")
         self.link.open()
+        self._write_note()
         self._thread = threading.Thread(target=self.machine.run, name="virtual-rig", daemon=True)
         self._thread.start()
         return self.path
@@ -543,6 +545,21 @@ class VirtualRig:
     def mount(self, source: BenchSource) -> None:
         """Swap the bench physics (thread-safe; the next conversion sees the new source)."""
         self.machine.mount(source)
+        self._source = source
+        self._write_note()
+
+    def _write_note(self) -> None:
+        """Say beside the link that this rig is virtual, with its seed and the mounted truth
+        (:mod:`station.storage.provenance`; a recording copies it into the run)."""
+        from station.storage.provenance import write_virtual_note
+
+        truth = getattr(self._source, "truth", None)
+        try:
+            write_virtual_note(self.path, {"rig": "virtual", "seed": self.seed,
+                                           "faults": self.plan.to_spec() if self.plan.any else "",
+                                           "truth": truth() if callable(truth) else None})
+        except OSError:
+            pass  # a read-only folder: runs will not know they were simulated, nothing else
 
     def stop(self, timeout_s: float = 5.0) -> Ledger:
         self.machine.halt()
@@ -552,6 +569,9 @@ class VirtualRig:
                 raise SimulationError("the virtual rig's firmware thread did not stop")
         self.ledger.overflow_bytes = self.link.overflow_bytes
         self.link.close()
+        from station.storage.provenance import virtual_note_path
+
+        virtual_note_path(self.path).unlink(missing_ok=True)
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
         if self.ledger_path is not None:
