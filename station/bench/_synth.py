@@ -16,6 +16,7 @@ import numpy as np
 
 from station.acquire.calibration import VOLTS_PER_COUNT, Calibration, tare
 from station.acquire.segment import segment
+from station.firmware import protocol as wire
 from station.sim.physics import make_source
 from station.storage import RunWriter
 from station.storage.layout import empty_rows
@@ -70,8 +71,11 @@ def synth_run(
     writer = RunWriter.create(
         runs_dir, sample=sample, batch=batch, cut=cut, operator=operator, mechanism=mechanism,
         rig=rig, spring=spring, calibration=cal.to_dict(),
-        firmware={"name": "station-rig", "version": "virtual (synthesized)", "board": "Trinket M0 (virtual)"},
+        firmware={"firmware": wire.FIRMWARE_NAME, "firmware_version": wire.FIRMWARE_VERSION,
+                  "protocol_version": wire.PROTOCOL_VERSION, "board": "trinket_m0 (synthesized)"},
         source="virtual-rig-synth", durable=False,
+        extra={"virtual_rig": {"rig": "virtual", "seed": seed, "faults": "", "truth": truth,
+                               "synthesized": True}},
     )
     with writer:
         writer.append(rows)

@@ -38,6 +38,7 @@ METRICS: tuple[tuple[str, str, str], ...] = (
     ("rmse_n", "RMSE vs estimate", "N"),
     ("rmse_rel", "RMSE / peak", ""),
     ("max_err_n", "Max error", "N"),
+    ("preload_err_n", "Preload step at rest", "N"),
     ("gain", "Gain a", ""),
     ("offset_n", "Offset b", "N"),
     ("peak_err_n", "Peak error", "N"),
@@ -219,7 +220,8 @@ def _cut_metrics(kp: KeyPoints, cmp: Comparison | None) -> dict[str, float | Non
         pm = cmp.press_metrics
         shifts = [abs(e.disp_err_mm) for e in cmp.extrema if e.disp_err_mm is not None]
         m.update(
-            rmse_n=pm.rmse_n, rmse_rel=pm.rmse_rel, max_err_n=pm.max_err_n, gain=pm.gain,
+            rmse_n=pm.rmse_n, rmse_rel=pm.rmse_rel, max_err_n=pm.max_err_n,
+            preload_err_n=pm.preload_err_n, gain=pm.gain,
             offset_n=pm.offset_n, peak_err_n=cmp.peak_meas_n - cmp.peak_est_n,
             extrema_disp_err_mm=float(np.mean(shifts)) if shifts else None,
         )

@@ -111,7 +111,8 @@ def build_report(
             from station.reports.pdf import write_pdf
 
             with figures.quiet_glyphs():
-                pdf_path = write_pdf(data, out / "report.pdf")
+                pdf_path = write_pdf(data, out / "report.pdf",
+                                     table_file=table_path.name if table_path else None)
     except OSError as exc:
         raise ReportError(f"cannot write the report into {out}: {exc.strerror or exc}") from exc
     return ReportFiles(html_path, tuple(csvs), pdf_path, table_path, data)

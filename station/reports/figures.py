@@ -151,13 +151,28 @@ def overlay_figure(p: ProfileSummary) -> Figure:
         fig = _figure(5.0, 3.2)
         draw_overlay(fig.add_subplot(), p)
         return fig
-    fig = _figure(5.0, 4.1, top=0.97, bottom=0.11, hspace=0.08)
-    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": (3, 1.15)})
+    fig = _figure(5.0, 4.1, top=0.97, bottom=0.11, hspace=0.08, left=0.13)
+    draw_overlay_with_errors(fig, p)
+    return fig
+
+
+def draw_overlay_with_errors(fig: Figure, p: ProfileSummary, rect: tuple[float, float, float, float] | None = None
+                             ) -> None:
+    """The overlay above the error subplot, sharing d; in ``rect`` (figure fractions left,
+    bottom, width, height) or in the figure's subplot area. The y-labels are aligned."""
+    kw = {"height_ratios": (3, 1.15)}
+    if rect is not None:
+        gs = fig.add_gridspec(2, 1, left=rect[0], bottom=rect[1], right=rect[0] + rect[2],
+                              top=rect[1] + rect[3], hspace=0.08, **kw)
+        top = fig.add_subplot(gs[0])
+        bottom = fig.add_subplot(gs[1], sharex=top)
+    else:
+        top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw=kw)
     draw_overlay(top, p)
     top.set_xlabel("")
     top.tick_params(labelbottom=False)
     draw_errors(bottom, p)
-    return fig
+    fig.align_ylabels([top, bottom])
 
 
 def draw_errors(ax, p: ProfileSummary) -> None:
@@ -170,8 +185,11 @@ def draw_errors(ax, p: ProfileSummary) -> None:
         ax.fill_between(g, -thr, thr, color=MUTED, alpha=0.15, linewidth=0,
                         label=f"JND ({jnd.weber:.0%}, ≥ {jnd.floor_n:g} N)")
     ax.axhline(0, color=ESTIMATE, lw=0.8)
+    past_rest = g > 1e-9  # the preload step at d = 0 is no error of the curve (see Methods)
     for i, cut in enumerate(p.cuts):
-        ax.plot(g, cut.press.force_n - fwd, color=CUT_COLOURS[i % len(CUT_COLOURS)], lw=0.9)
+        err = cut.press.force_n - fwd
+        ok = past_rest & np.isfinite(err)  # empty bins are skipped, not drawn as gaps
+        ax.plot(g[ok], err[ok], color=CUT_COLOURS[i % len(CUT_COLOURS)], lw=0.9)
     ax.set_xlabel("displacement d (mm)")
     ax.set_ylabel("error (N)")
     ax.set_xlim(g[0], g[-1])
@@ -193,8 +211,9 @@ def draw_overlay(ax, p: ProfileSummary) -> None:
                             label="mean ± SD of cuts" if name == "press" else None)
     for i, cut in enumerate(p.cuts):
         c = CUT_COLOURS[i % len(CUT_COLOURS)]
-        ax.plot(g, cut.press.force_n, color=c, lw=0.9, label=f"cut {label(cut.label)}")
-        ax.plot(g, cut.release.force_n, color=c, lw=0.9, ls=(0, (2, 1.5)))
+        pk, rl = np.isfinite(cut.press.force_n), np.isfinite(cut.release.force_n)
+        ax.plot(g[pk], cut.press.force_n[pk], color=c, lw=0.9, label=f"cut {label(cut.label)}")
+        ax.plot(g[rl], cut.release.force_n[rl], color=c, lw=0.9, ls=(0, (2, 1.5)))
     ax.set_xlabel("displacement d (mm)")
     ax.set_ylabel("force (N)")
     ax.set_xlim(g[0], g[-1])

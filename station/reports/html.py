@@ -15,7 +15,9 @@ from typing import Any, Iterable, Sequence
 
 from station import __version__
 from station.model.batch import ProfileSummary
+from station.reports import sections as sec
 from station.reports.collect import BatchData, SpringFamily
+from station.reports.sections import TableSpec, describe_mechanism, num, pct  # noqa: F401 (re-exported)
 from station.storage.provenance import firmware_label, rig_label, truth_summary, virtual_rig_of
 
 CSS = """
@@ -60,6 +62,7 @@ ul.flags { list-style: none; padding: 0; margin: .4rem 0 1rem; }
 ul.flags li { border-left: 4px solid var(--warn); background: var(--warnbg); padding: .4rem .7rem; margin: .3rem 0; font-size: .9rem; }
 ul.methods { padding-left: 1.1rem; font-size: .92rem; } ul.methods li { margin: .3rem 0; }
 ul.flags li.bad { border-color: var(--bad); background: var(--badbg); }
+p.sim { border: 2px solid var(--warn); background: var(--warnbg); padding: .5rem .8rem; margin-top: .8rem; font-weight: 600; }
 p.ok { border-left: 4px solid var(--ok); background: var(--okbg); padding: .4rem .7rem; font-size: .9rem; }
 .muted { color: var(--muted); }
 code { font-family: ui-monospace, "SF Mono", Menlo, Consolas, monospace; font-size: .85em; }
@@ -77,30 +80,6 @@ def esc(value: Any) -> str:
     return html.escape(str(value), quote=True)
 
 
-def num(value: Any, digits: int = 3, unit: str = "") -> str:
-    """A number for a table cell (``—`` when missing); unit appended when given."""
-    if value is None:
-        return "—"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return esc(value)
-    if not math.isfinite(v):
-        return "—"
-    text = f"{v:.{digits}f}" if abs(v) < 1e5 else f"{v:.3g}"
-    if text.startswith("-") and float(text) == 0:
-        text = text[1:]
-    return f"{text}\u202f{esc(unit)}" if unit else text
-
-
-def pct(value: Any, digits: int = 1) -> str:
-    if value is None or not math.isfinite(float(value)):
-        return "—"
-    return f"{100 * float(value):.{digits}f}\u202f%"
-
-
 def table(header: Sequence[str], rows: Iterable[Sequence[str]], *, caption: str = "",
           numeric: Sequence[int] = (), cls: str = "") -> str:
     """An HTML table; header and caption are escaped here, cells must already be HTML."""
@@ -112,6 +91,19 @@ def table(header: Sequence[str], rows: Iterable[Sequence[str]], *, caption: str 
     )
     cap = f"<caption>{caption}</caption>" if caption else ""
     return f'<table class="{cls}">{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def spec_table(spec: TableSpec, n: "Figures", cls: str = "") -> str:
+    """A :class:`~station.reports.sections.TableSpec` as an HTML table (cells escaped here;
+    verdict cells as badges)."""
+    verdicts = set(spec.verdicts)
+    rows = [[_badge_text(c) if i in verdicts or c in ("PASS", "FAIL") else esc(c) for i, c in enumerate(r)]
+            for r in spec.rows]
+    return table(spec.header, rows, numeric=spec.numeric, caption=n.caption(esc(spec.caption)), cls=cls)
+
+
+def _badge_text(text: str) -> str:
+    return badge(None if text == "no limits" else text == "PASS") if text in ("PASS", "FAIL", "no limits") else esc(text)
 
 
 def kv_table(pairs: Iterable[tuple[str, str]], caption: str = "") -> str:
@@ -170,6 +162,13 @@ def _when(iso: str) -> str:
 def any_virtual(data: BatchData) -> bool:
     """Was any run of the batch recorded on the virtual rig (simulated data)?"""
     return any(virtual_rig_of(r.meta) is not None for r in data.runs)
+
+
+def simulated_notice(data: BatchData) -> str:
+    n = sum(virtual_rig_of(r.meta) is not None for r in data.runs)
+    return (f"Simulated data: {n} of {len(data.runs)} run(s) were recorded on the virtual rig (the real "
+            "firmware on an emulated ADS1115 and a physical model of the bench), not on a physical "
+            "specimen. Seed and ground truth are in the provenance.")
 
 
 def rig_kinds(data: BatchData) -> list[str]:
@@ -247,35 +246,11 @@ class Figures:
 
 
 def summary_section(data: BatchData, n: Figures) -> str:
-    rows = []
-    for p in data.summary.profiles:
-        st = {s.key: s for s in p.stats}
-        pk = st.get("peak_force_n")
-        rmse = st.get("rmse_rel")
-        gain = st.get("gain")
-        hyst = st.get("hysteresis_nmm")
-        rows.append([
-            f'<a href="#{anchor(p.name)}">{esc(p.name)}</a>',
-            str(p.n_cuts),
-            f"{num(pk.mean)} ± {num(pk.sd)}" if pk and pk.sd is not None else num(pk.mean if pk else None),
-            pct(pk.cv) if pk else "—",
-            pct(rmse.mean) if rmse else "—",
-            num(gain.mean, 2) if gain else "—",
-            num(hyst.mean, 2) if hyst else "—",
-            ", ".join(f"cut {esc(d.label)}" for d in p.deviations) or "—",
-            badge(p.passed),
-        ])
     n_flags = sum(len(p.flags) for p in data.summary.profiles)
     intro = (f"<p class=lead>{len(data.summary.profiles)} profile(s), {data.summary.n_cuts} cut(s)"
              + (f", {sum(len(f.fits) for f in data.springs)} spring sample(s)" if data.springs else "")
              + f". {n_flags} flag(s) to review.</p>")
-    tab = table(
-        ["Profile", "Cuts", "Peak force (N)", "CV", "RMSE / peak", "Gain a", "Hysteresis (N·mm)",
-         "Deviating cuts", "Verdict"],
-        rows, numeric=(1, 2, 3, 4, 5, 6),
-        caption=n.caption("Batch summary. Peak force as mean ± SD across cuts; RMSE relative to the "
-                          "estimate's peak (press vs forward curve); gain a of measured = a·estimate + b."),
-    )
+    tab = spec_table(sec.summary_table(data), n)
     skipped = ""
     if data.skipped:
         skipped = ("<h3>Files not included</h3><ul class=flags>"
@@ -294,112 +269,28 @@ def flag_list(flags: Sequence[str], none_text: str) -> str:
     return f"<h3>Flags</h3><ul class=flags>{items}</ul>"
 
 
-def _ranges(rs: Sequence[tuple[float, float]]) -> str:
-    return ", ".join(f"{a:.1f}–{b:.1f}" for a, b in rs) or "none"
-
-
 def metrics_table(p: ProfileSummary, n: Figures) -> str:
-    head = ["Metric"] + [f"Cut {c.label}" for c in p.cuts] + ["Mean", "SD", "CV"]
-    rows = []
-    for s in p.stats:
-        unit = f" ({s.unit})" if s.unit else ""
-        fmt = pct if s.key == "rmse_rel" else num
-        rows.append([esc(s.label + unit)] + [fmt(v) for v in s.values]
-                    + [fmt(s.mean), fmt(s.sd), pct(s.cv) if s.cv is not None else "—"])
-    if any(c.inside_fraction is not None for c in p.cuts):
-        rows.append(["Inside tolerance band"] + [pct(c.inside_fraction, 0) for c in p.cuts] + ["", "", ""])
-        rows.append(["Verdict"] + [badge(c.passed) for c in p.cuts] + ["", "", ""])
-    return table(head, rows, numeric=tuple(range(1, len(head))),
-                 caption=n.caption(f"Metrics of {esc(p.name)} per cut, with mean, SD and CV across cuts."))
+    return spec_table(sec.metrics_table(p), n)
 
 
 def extrema_table(p: ProfileSummary, n: Figures) -> str:
-    rows = []
-    jnd = None
-    for c in p.cuts:
-        if c.comparison is None:
-            continue
-        jnd = c.comparison.jnd
-        for e in c.comparison.extrema:
-            rows.append([esc(c.label), esc(e.kind), num(e.est_disp_mm, 2), num(e.est_force_n),
-                         num(e.meas_disp_mm, 2), num(e.meas_force_n), num(e.disp_err_mm, 2),
-                         num(e.force_err_n),
-                         "—" if e.perceptible is None else ("yes" if e.perceptible else "no")])
-    if not rows or jnd is None:
-        return ""
-    return table(
-        ["Cut", "Kind", "Est. d (mm)", "Est. F (N)", "Meas. d (mm)", "Meas. F (N)", "Δd (mm)",
-         "ΔF (N)", "Perceptible"],
-        rows, numeric=(2, 3, 4, 5, 6, 7),
-        caption=n.caption(
-            "Peaks and valleys of the estimate and the measured extremum each lines up with "
-            f"(within 1.5 mm; unmatched: —). Perceptible: |ΔF| above the JND (Weber fraction "
-            f"{pct(jnd.weber, 0)}, floor {num(jnd.floor_n, 2, 'N')})."),
-    )
+    spec = sec.extrema_table(p)
+    return "" if spec is None else spec_table(spec, n)
 
 
 def hysteresis_table(p: ProfileSummary, n: Figures) -> str:
-    rows = [[esc(c.label), num(c.comparison.hysteresis_meas_nmm, 2),
-             num(c.comparison.hysteresis_est_nmm, 2), esc(_ranges(c.comparison.sticking_meas_mm)),
-             esc(_ranges(c.comparison.sticking_est_mm))]
-            for c in p.cuts if c.comparison is not None]
-    if not rows:
-        return ""
-    return table(["Cut", "Hysteresis meas. (N·mm)", "Hysteresis est. (N·mm)",
-                  "Sticking meas. (mm)", "Sticking est. (mm)"], rows, numeric=(1, 2),
-                 caption=n.caption("Hysteresis (area between press and release) and sticking "
-                                   "ranges, measured and estimated (see Methods)."))
-
-
-def describe_mechanism(m: Any, est: Any = None) -> str:
-    """The estimator's parameters in one line: sides, springs and the coefficients the estimate
-    used (which a lab spring table may have set), travel, kerf."""
-    sides = getattr(m, "sides", "single")
-    if sides == "double":
-        sides = "double-sided, symmetric" if getattr(m, "symmetric", False) else "double-sided"
-    else:
-        sides = "single-sided"
-    k_side = getattr(est, "k_side_n_per_mm", None)
-    k_base = getattr(est, "k_base_n_per_mm", None)
-    side_k = f"k {k_side:.4f} N/mm" if k_side is not None else f"factor {m.side_factor:g}"
-    base_k = f"k {k_base:.4f} N/mm" if k_base is not None else f"factor {m.base_factor:g}"
-    parts = [sides, f"side spring T {m.side_thickness_mm:g} mm ({side_k})"]
-    if getattr(m, "base_spring", True):
-        parts.append(f"base spring W {m.base_width_mm:g} × T {m.base_thickness_mm:g} mm ({base_k}, "
-                     f"preload {m.base_preload_mm:g} mm)")
-    else:
-        parts.append("no base spring")
-    parts.append(f"travel {m.travel_mm:g} mm")
-    if getattr(m, "kerf_mm", 0.0):
-        parts.append(f"kerf {m.kerf_mm:g} mm")
-    return ", ".join(parts)
+    spec = sec.hysteresis_table(p)
+    return "" if spec is None else spec_table(spec, n)
 
 
 def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg: str,
                     overlay_svg: str, n: Figures) -> str:
-    est = p.estimate
-    meta = f"{p.n_cuts} cut(s)."
-    if getattr(est, "name", None):
-        meta += f" Mechanism: {esc(est.name)}"
-        mech = getattr(est, "mechanism", None)
-        meta += f" ({esc(describe_mechanism(mech, est))})." if mech is not None else "."
+    meta = esc(sec.profile_meta(p))
     if p.limits is not None:
-        L = p.limits
-        ref = "the estimate's forward curve" if L.reference == "estimate" else "the golden curve"
-        meta += (f" Limits: ±max({pct(L.tolerance_rel, 0)}, {num(L.tolerance_n, 2, 'N')}) around "
-                 f"{ref}, {pct(L.min_inside, 0)} of the press curve inside. {badge(p.passed)}")
-    if est is not None:
-        overlay_caption = (
-            f"{esc(p.name)}: measured cuts (press solid, release dashed; bin means on the estimator's "
-            f"grid) over the built-in estimate ({esc(est.mode)} mode; forward solid black, reverse "
-            "dashed) and the mean ± SD band of the cuts; below, each cut's press error against the "
-            "forward estimate: inside the grey band it is not perceptible (JND).")
-    else:
-        overlay_caption = (f"{esc(p.name)}: measured cuts (press solid, release dashed) and their "
-                           "mean ± SD band; no profile in the run files, so no estimate.")
+        meta += " " + badge(p.passed)
     figs = ('<div class="figrow">'
             + n.figure(profile_svg, f"Edge profile of {esc(p.name)} in the (u, s) frame.", "narrow")
-            + n.figure(overlay_svg, overlay_caption) + "</div>")
+            + n.figure(overlay_svg, esc(sec.overlay_caption(p))) + "</div>")
     files = ", ".join(f"<code>{esc(Path(r.path).name)}</code>" for r in runs)
     return (f'<section class="profile" id="{anchor(p.name)}"><h2>{i}. Profile {esc(p.name)}</h2>'
             f'<p class="meta">{meta}</p>{figs}'
@@ -408,51 +299,18 @@ def profile_section(i: int, p: ProfileSummary, runs: Sequence[Any], profile_svg:
             + f'<p class="meta">Run files: {files}</p></section>')
 
 
-def _stroke_range(fit: Any) -> str:
-    ks = [s.k_n_per_mm for s in fit.strokes]
-    if not ks:
-        return "—"
-    return f"{len(ks)}: {min(ks):.4f}–{max(ks):.4f}"
-
-
 def spring_section(i: int, fam: SpringFamily, scatter_svg: str, factor_svg: str, n: Figures,
                    table_file: str | None) -> str:
-    s = fam.summary
-    rows = []
-    for fit, info, run in zip(fam.fits, fam.infos, fam.runs):
-        rows.append([esc(fit.label), esc(info.label if info else ""), num(fit.k_n_per_mm, 4),
-                     num(fit.r2, 5), num(fit.residual_rms_n, 4), num(fit.onset_mm, 3),
-                     f"{num(fit.range_mm[0], 2)}–{num(fit.range_mm[1], 2)}",
-                     num(fit.origin.k_n_per_mm, 4), num(fit.fea_slope_n_per_mm, 4),
-                     num(fit.factor, 3), _stroke_range(fit)])
-    tab = table(
-        ["Sample", "Variant", "k (N/mm)", "R²", "Resid. RMS (N)", "Onset (mm)", "Fit range (mm)",
-         "k through origin", "FEA slope (N/mm)", "Factor", "k per stroke (N/mm)"],
-        rows, numeric=(2, 3, 4, 5, 7, 8, 9, 10),
-        caption=n.caption(
-            "Spring coefficient per sample: least squares on loading and unloading samples over the "
-            "automatic fit range, deflection zero at the fitted onset; the fit through the recorded "
-            "zero (the paper's) beside it; factor = Σ(F_meas·F_sim)/Σ(F_sim²)."),
-    )
-    fac_rows = [[
-        esc(s.kind), str(s.n_samples), num(s.k_mean_n_per_mm, 4), num(s.k_sd_n_per_mm, 4), pct(s.k_cv),
-        num(s.factor_mean, 3), num(s.factor_sd, 3), num(s.paper_factor, 2), num(s.paper_sd, 3),
-        num(None if s.factor_mean is None or s.paper_factor is None else s.factor_mean - s.paper_factor, 3),
-    ]]
-    ftab = table(["Family", "Samples", "k mean (N/mm)", "k SD", "k CV", "Factor mean", "Factor SD",
-                  "Paper factor", "Paper SD", "Δ vs paper"], fac_rows, numeric=tuple(range(1, 10)),
-                 caption=n.caption(f"Correction factor of the {esc(s.kind)} springs beside the paper's "
-                                   "(Shape-Haptics, CHI '22)."))
     note = (f'<p class="meta">Lab-calibrated table written to <code>{esc(table_file)}</code>.</p>'
             if table_file else "")
     return (f'<section class="springs" id="springs-{esc(fam.kind)}"><h2>{i}. Spring characterization: '
             f"{esc(fam.kind)} springs</h2>"
             + n.figure(scatter_svg, "Force vs displacement of each sample (decimated), fitted lines "
                        "from the onset over the fit range (shaded).")
-            + tab
+            + spec_table(sec.spring_table(fam), n)
             + n.figure(factor_svg, "Spring coefficient per sample and the correction factor with its "
                        "mean, beside the paper's mean ± SD (grey band).")
-            + ftab + note + "</section>")
+            + spec_table(sec.factor_table(fam), n) + note + "</section>")
 
 
 def document(data: BatchData, sections: Sequence[str], toc: Sequence[tuple[str, str]]) -> str:
@@ -464,7 +322,9 @@ def document(data: BatchData, sections: Sequence[str], toc: Sequence[tuple[str, 
         f"<title>Batch report: {esc(data.name)}</title><style>{CSS}</style></head><body><main>"
         '<header class="cover"><div class="kicker">Shape-Haptics Station · batch report</div>'
         f"<h1>{esc(data.name)}</h1>"
-        f'<p class="meta">{now} · {len(data.runs)} run file(s) · station {esc(__version__)}</p></header>'
+        f'<p class="meta">{now} · {len(data.runs)} run file(s) · station {esc(__version__)}</p>'
+        + (f'<p class="sim">{esc(simulated_notice(data))}</p>' if any_virtual(data) else "")
+        + "</header>"
         f'<nav class="toc"><b>Contents</b><ol>{toc_html}</ol></nav>'
         + "".join(sections)
         + '<footer>Generated by Shape-Haptics Station. Forces in N, displacements in mm from the rest '
@@ -475,30 +335,7 @@ def document(data: BatchData, sections: Sequence[str], toc: Sequence[tuple[str, 
 
 def methods_section(i: int, data: BatchData) -> str:
     """How the numbers were made, in a few lines (the full text is docs/analysis.md)."""
-    jnd = next((c.comparison.jnd for p in data.summary.profiles for c in p.cuts if c.comparison), None)
-    w = pct(jnd.weber if jnd else 0.10, 0)
-    floor = num(jnd.floor_n if jnd else 0.05, 2, "N")
-    items = [
-        "<b>Zero and resampling.</b> Displacement is measured from each run's rest position. Press "
-        "and release samples are averaged in bins centred on the estimator's grid (0.2 mm); a bin "
-        "without samples stays empty and is never interpolated.",
-        "<b>Comparison.</b> Press is compared with the estimate's forward curve, release with its "
-        "reverse curve, over the filled bins: RMSE (also relative to the estimate's peak), the largest "
-        "error and where, and the line measured = a·estimate + b (a: gradient difference, b: parallel "
-        "offset). Peaks and valleys (prominence ≥ 5 % of the force span) are paired within 1.5 mm.",
-        "<b>Hysteresis</b> is the area between press and release (N·mm). <b>Sticking</b>: predicted "
-        "where the estimated reverse force is negative, measured where the release force turns "
-        "negative, or vanishes while the press force does not.",
-        f"<b>Perceptibility.</b> A difference is perceptible when it exceeds the just-noticeable "
-        f"difference for force: {w} of the reference force (Weber fraction), and at least {floor}.",
-        "<b>Cuts.</b> Mean and SD (n − 1) across cuts per bin and per metric. A cut is flagged as "
-        "deviating when its distance to the mean of the other cuts exceeds three times their own "
-        "spread and it differs from them perceptibly over at least 10 % of the stroke.",
-        "<b>Springs.</b> k is the least-squares slope over the automatically chosen linear range "
-        "(contact onset and stiffening end left out), with the deflection zero at the fitted onset; "
-        "the correction factor is Σ(F_meas·F_sim)/Σ(F_sim²) against the FEA slope of the variant.",
-    ]
-    body = "".join(f"<li>{x}</li>" for x in items)
+    body = "".join(f"<li><b>{esc(lead)}</b> {esc(text)}</li>" for lead, text in sec.methods_items(data))
     return (f'<section id="methods"><h2>{i}. Methods</h2><ul class="methods">{body}</ul>'
             '<p class="meta">Full definitions: docs/analysis.md of Shape-Haptics Station.</p></section>')
 

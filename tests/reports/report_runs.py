@@ -16,6 +16,18 @@ from station.storage.layout import empty_rows
 RATE_SPS = 250.0
 
 
+def rig_identity(port="/dev/ttyACM0"):
+    """The firmware identity a real rig reports, as the acquisition stores it in a run
+    (``DeviceIdentity.to_json_dict()``; the firmware's own name and version)."""
+    from station.acquire.client import AdcConfig, DeviceIdentity
+    from station.firmware import protocol as wire
+
+    config = AdcConfig(rate_sps=250, gain="2/3", channels="0,1,2", supply_every=1, period_ms=4, contact=True)
+    return DeviceIdentity(firmware=wire.FIRMWARE_NAME, firmware_version=wire.FIRMWARE_VERSION,
+                          protocol_version=wire.PROTOCOL_VERSION, board="trinket_m0", adc="ads1115",
+                          adc_address="0x48", config=config, port=port).to_json_dict()
+
+
 def cycles_of(travel_mm, cycles=2, speed_mm_s=5.0, rest_s=0.6):
     """Displacement, direction and stroke of press/release cycles with rests in between."""
     n_move = int(travel_mm / speed_mm_s * RATE_SPS)
@@ -46,8 +58,7 @@ def write_run(runs_dir, *, sample, cut, batch, disp, force, direction, stroke, c
     w = RunWriter.create(runs_dir, sample=sample, batch=batch, cut=cut, operator=operator,
                          mechanism=mechanism, rig=rig, spring=spring,
                          calibration={"force": {"sensor": "vernier-dfs", "method": "stock"}},
-                         firmware={"name": "station-rig", "version": "test"}, source="test",
-                         durable=False)
+                         firmware=rig_identity(), source="rig:/dev/ttyACM0", durable=False)
     with w:
         w.append(rows)
     return w.path
