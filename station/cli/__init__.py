@@ -52,9 +52,11 @@ def _top_parser() -> argparse.ArgumentParser:
     lines = [f"  {name:<10} {help_}" for name, (_, help_) in COMMANDS.items()]
     parser = _Parser(
         prog="station",
+        usage="station [-h] [--version] [COMMAND [ARGS ...]]",
         description="Shape-Haptics Station: measure, characterize and report on "
         "Shape-Haptics mechanisms.",
-        epilog="commands:\n" + "\n".join(lines) + "\n\nRun 'station COMMAND --help' for details.",
+        epilog="commands:\n" + "\n".join(lines) + "\n\nWithout a COMMAND, station opens the bench app. "
+        "Run 'station COMMAND --help' for details.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"station {__version__}")

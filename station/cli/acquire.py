@@ -24,6 +24,8 @@ RIGS = ("mechanism", "side-spring", "base-spring")
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", default="auto", help="serial port, pyserial URL, or auto (find the rig on USB)")
+    parser.add_argument("--wait-port", type=float, default=0.0, metavar="S",
+                        help="wait up to S seconds for the port to appear (a virtual rig still starting; default 0)")
     parser.add_argument("--sample", required=True, help="sample ID (e.g. the profile name)")
     parser.add_argument("--cut", type=int, default=1, help="cut number (default 1)")
     parser.add_argument("--batch", default="default", help="batch name: the folder under the runs folder")
@@ -130,6 +132,14 @@ def run(args: argparse.Namespace) -> int:
     config = StationConfig.load()
     runs_dir = args.runs_dir or config.runs_dir
     port = discover_rig() if args.port == "auto" else args.port
+    if args.wait_port and "://" not in port:
+        from pathlib import Path
+
+        if not math.isfinite(args.wait_port) or args.wait_port < 0:
+            raise UsageError(f"--wait-port must be >= 0 seconds, got {args.wait_port:g}")
+        deadline = time.monotonic() + args.wait_port
+        while not Path(port).exists() and time.monotonic() < deadline:
+            time.sleep(0.1)  # polling a path that a starting process creates; the deadline bounds it
     client = RigClient(open_transport(port))
     try:
         client.identify()

@@ -32,7 +32,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def _fmt_ranges(rs) -> str:
-    return ", ".join(f"{a:.1f}–{b:.1f}" for a, b in rs) or "none"
+    return ", ".join(f"{a:.1f}–{b:.1f} mm" for a, b in rs) or "none"
 
 
 def human(c, path: Path) -> str:
@@ -45,7 +45,8 @@ def human(c, path: Path) -> str:
         lines.append(
             f"  {m.direction:<8} RMSE {m.rmse_n:.3f} N ({m.rmse_rel:.1%} of peak), max {m.max_err_signed_n:+.3f} N "
             f"at {m.max_err_at_mm:.1f} mm, measured = {m.gain:.3f}·estimate {m.offset_n:+.3f} N, "
-            f"{m.perceptible_fraction:.0%} of bins perceptibly off, coverage {m.coverage:.0%}")
+            f"{m.perceptible_fraction:.0%} of bins perceptibly off, coverage {m.coverage:.0%}"
+            + ("" if m.preload_err_n is None else f"; preload step at rest {m.preload_err_n:+.3f} N (not in the errors)"))
     lines.append(f"  peak     measured {c.peak_meas_n:.3f} N vs estimated {c.peak_est_n:.3f} N"
                  f" ({'perceptible' if c.peak_perceptible else 'not perceptible'})")
     for e in c.extrema:
@@ -56,9 +57,9 @@ def human(c, path: Path) -> str:
         else:
             lines.append(f"  {e.kind:<8} est {e.est_force_n:.3f} N at {e.est_disp_mm:.1f} mm -> no measured match")
     h = "—" if c.hysteresis_meas_nmm is None else f"{c.hysteresis_meas_nmm:.3f}"
-    lines.append(f"  hysteresis measured {h} N·mm, estimated {c.hysteresis_est_nmm:.3f} N·mm")
-    lines.append(f"  sticking measured {_fmt_ranges(c.sticking_meas_mm)} mm, estimated "
-                 f"{_fmt_ranges(c.sticking_est_mm)} mm")
+    lines.append(f"  hysteresis measured {h} N·mm (mean loop area per cycle), estimated {c.hysteresis_est_nmm:.3f} N·mm")
+    lines.append(f"  sticking measured {_fmt_ranges(c.sticking_meas_mm)}, estimated "
+                 f"{_fmt_ranges(c.sticking_est_mm)}")
     lines += [f"  warning: {w}" for w in c.warnings]
     return "\n".join(lines)
 

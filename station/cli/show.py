@@ -22,6 +22,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from station.storage.provenance import firmware_label, rig_label
     from station.storage.reader import load_run
 
     if args.height < 5:
@@ -41,9 +42,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'flagged':16} yes")
     wire = meta.get("wire", {})
     print(f"{'wire':16} " + ", ".join(f"{k} {v}" for k, v in wire.items()))
+    print(f"{'recorded on':16} {rig_label(meta)}")
     if meta.get("firmware"):
-        fw = meta["firmware"]
-        print(f"{'firmware':16} " + ", ".join(f"{k}={v}" for k, v in fw.items()) if isinstance(fw, dict) else fw)
+        print(f"{'firmware':16} {firmware_label(meta['firmware'])}")
     cal = meta.get("calibration") or {}
     if cal:
         f, d = cal.get("force", {}), cal.get("displacement", {})

@@ -142,11 +142,16 @@ def validate_points(arr: np.ndarray, *, name: str = "profile", length_mm: float 
             i = int(np.argmax(s > length_mm + END_TOL_MM))
             raise ProfileError(
                 f"{where}: point {i} at s = {s[i]:g} mm is outside [0, {length_mm:g}] mm "
-                "(the profile length is base buffer 4.5 + travel + top buffer 2)"
+                f"(the profile length is base buffer {BASE_BUFFER_MM:g} + travel "
+                f"{length_mm - BASE_BUFFER_MM - TOP_BUFFER_MM:g} + top buffer {TOP_BUFFER_MM:g} mm); "
+                "move it inside, or give the travel the profile was drawn for (--travel)"
             )
         if abs(s[-1] - length_mm) > END_TOL_MM:
             raise ProfileError(
-                f"{where}: must end at s = {length_mm:g} mm (the profile length), ends at s = {s[-1]:g} mm"
+                f"{where}: must end at s = {length_mm:g} mm (the profile length: base buffer "
+                f"{BASE_BUFFER_MM:g} + travel {length_mm - BASE_BUFFER_MM - TOP_BUFFER_MM:g} + top buffer "
+                f"{TOP_BUFFER_MM:g} mm), ends at s = {s[-1]:g} mm; add a last point [0, {length_mm:g}] "
+                "(see docs/estimator.md, Profiles)"
             )
     big = np.abs(u) > MAX_OFFSET_MM + END_TOL_MM
     if big.any():
