@@ -112,6 +112,13 @@ def default_limits(jnd: JND | None = None) -> Limits:
                   min_inside=DEFAULT_MIN_INSIDE, source="default (JND band around the estimate)")
 
 
+def limits_for(name: str, limits: Mapping[str, Limits] | None, jnd: JND | None = None) -> Limits:
+    """The limits that judge profile ``name``: its own entry of a limits file, else the file's
+    default (``"*"``), else :func:`default_limits`."""
+    limits = limits or {}
+    return limits.get(name) or limits.get("*") or default_limits(jnd)
+
+
 @dataclass(frozen=True)
 class CutResult:
     """One cut analysed: key points, the comparison (when estimated) and flat metrics."""

@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from station.errors import AnalysisError, ReportError, StationError
-from station.model.batch import BatchSummary, CutData, Limits, default_limits, summarize_profile
+from station.model.batch import BatchSummary, CutData, Limits, limits_for, summarize_profile
 from station.model.compare import JND, Comparison, compare_samples
 from station.model.curves import direction_masks
 from station.model.fit import FactorSummary, FEACurve, SpringFit, fit_spring, summarize_factors
@@ -357,7 +357,8 @@ def collect_batch(
 
     ``table`` is a lab-calibrated SpringTable for the estimates (default: the paper's).
     ``limits`` maps profile names (``"*"``: every other) to pass/fail limits; a profile that
-    they do not cover is judged by :func:`~station.model.batch.default_limits` (the JND band).
+    they do not cover is judged by :func:`~station.model.batch.default_limits` (the JND band; see
+    :func:`~station.model.batch.limits_for`).
 
     Mechanism runs are grouped by sample name (one profile, its cuts); spring runs by family.
     Unreadable files are skipped with their reason; an empty folder is a ReportError.
@@ -406,7 +407,7 @@ def collect_batch(
                 est = estimate_of(mech, mode=mode, table=table)
             except StationError as exc:
                 skipped.append(f"{name}: no estimate ({exc})")
-        lim = (limits or {}).get(name) or (limits or {}).get("*") or default_limits(jnd)
+        lim = limits_for(name, limits, jnd)
         try:
             summary = summarize_profile(name, cuts, estimate=est, limits=lim, jnd=jnd)
         except StationError as exc:

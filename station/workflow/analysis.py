@@ -47,9 +47,11 @@ def profile_runs(runner: BatchRunner, label: str) -> list[tuple[int, Path, str]]
     return out
 
 
-def compare_profile(runner: BatchRunner, label: str):
-    """The :class:`station.model.batch.ProfileSummary` of one profile's cuts vs its estimate."""
-    from station.model.batch import CutData, summarize_profile
+def compare_profile(runner: BatchRunner, label: str, limits=None):
+    """The :class:`station.model.batch.ProfileSummary` of one profile's cuts vs its estimate,
+    judged as the report judges it: by ``limits`` (:func:`station.model.batch.load_limits` of a
+    limits file) or, for a profile they do not cover, by the default JND band."""
+    from station.model.batch import CutData, limits_for, summarize_profile
     from station.storage.reader import load_run
 
     runs = profile_runs(runner, label)
@@ -70,7 +72,8 @@ def compare_profile(runner: BatchRunner, label: str):
                 cut=cut,
             )
         )
-    return summarize_profile(spec.title, cuts, estimate=cached_estimate(mechanism))
+    return summarize_profile(spec.title, cuts, estimate=cached_estimate(mechanism),
+                             limits=limits_for(spec.title, limits))
 
 
 def report_dir(runner_or_batch_dir) -> Path:
