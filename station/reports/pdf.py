@@ -33,8 +33,9 @@ A4_IN = (8.27, 11.69)
 MARGIN_IN = 0.6
 TOP_IN = 0.75
 BOTTOM_IN = 0.6
-#: average advance of a DejaVu Sans character, in em (for widths and wrapping)
-CHAR_EM = 0.56
+#: advance of a DejaVu Sans character, in em, for widths and wrapping (digits are 0.636 em, an
+#: average lower-case letter about 0.55: the estimate errs wide, so columns never touch)
+CHAR_EM = 0.62
 TEXT_PT = 7.5
 TABLE_PT = 6.5
 PASS_COLOUR, FAIL_COLOUR = "#1a7f37", "#a40e26"
@@ -57,7 +58,10 @@ def _text_width_in(text: str, size_pt: float) -> float:
 def _wrap(text: str, width_chars: int) -> list[str]:
     out: list[str] = []
     for para in str(text).split("\n"):
-        out += textwrap.wrap(para, width_chars, break_long_words=True, break_on_hyphens=False) or [""]
+        # a range too long for its column ("0.38–4.20") breaks after its dash, not mid-number
+        words = [w.replace("–", "– ") if len(w) > width_chars else w for w in para.split(" ")]
+        out += textwrap.wrap(" ".join(words), width_chars, break_long_words=True,
+                             break_on_hyphens=False) or [""]
     return out
 
 
@@ -151,8 +155,8 @@ class Document:
     def table(self, spec: TableSpec | None, *, caption_no: str = "", first_col_max_in: float | None = None) -> None:
         if spec is None:
             return
-        size = TABLE_PT
         ncols = len(spec.header)
+        size = TABLE_PT if ncols <= 10 else 5.8  # wide tables (the springs') in a smaller face
         pad = 0.08
         # natural widths: longest cell (header words may wrap onto two lines)
         nat = []
@@ -178,9 +182,10 @@ class Document:
             if excess > 1e-6:
                 scale = self.width_in / sum(nat)
                 nat = [w * scale for w in nat]
-        else:
-            extra = (self.width_in - total) / ncols if ncols > 3 else 0.0
-            nat = [w + extra for w in nat]
+        elif ncols > 3:
+            nat = [w + (self.width_in - total) / ncols for w in nat]
+        else:  # a key-value table: the last column takes the rest of the line
+            nat[-1] += self.width_in - total
         widths = nat
         chars = [_chars(max(0.2, w - 2 * pad), size) for w in widths]
         line_in = size / 72 * 1.35
