@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import html
-import math
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 

@@ -6,7 +6,7 @@ import re
 
 import pypdf
 import pytest
-from report_runs import mechanism_batch, rig_identity
+from report_runs import rig_identity
 
 from station.bench._synth import synth_run
 from station.cli import main
