@@ -1,5 +1,8 @@
 """``station analyze RUN``: key points of a run (peak, actuation, release, hysteresis).
 
+Hysteresis is the mean loop area ∮F dx of the run's complete cycles
+(:mod:`station.model.hysteresis`), the same number as in ``compare`` and the report.
+
 Works on any run, including runs imported from other rigs without a profile or mechanism.
 """
 
@@ -47,7 +50,9 @@ def human(d: dict) -> str:
                                  + ("" if d["snap_ratio"] is None else f" (snap ratio {100 * d['snap_ratio']:.0f} %)")),
         f"  bottom-out      {_pt(d['bottom_out'])}",
         f"  travel          {d['travel_mm']:.2f} mm",
-        f"  hysteresis      " + ("—" if d["hysteresis_nmm"] is None else f"{d['hysteresis_nmm']:.3f} N·mm"),
+        f"  hysteresis      " + ("— (no complete press/release cycle)" if d["hysteresis_nmm"] is None else
+                                 f"{d['hysteresis_nmm']:.3f} N·mm (mean loop area of "
+                                 f"{len(d['hysteresis_cycles_nmm'])} complete cycle(s))"),
     ]
     if d["has_contact_channel"]:
         lines += [f"  actuation       {_pt(d['actuation'])}",
