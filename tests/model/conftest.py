@@ -1,4 +1,4 @@
-"""Shared fixtures for the model tests: the sandbox reference curves."""
+"""Shared fixtures for the model tests: the sandbox reference curves (tests/data/reference)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "reference"
-FIXTURES = sorted(REFERENCE.glob("fixture_*.json"))
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "reference"
+#: Named, not globbed: a missing curve fails its tests (FileNotFoundError), never skips them.
+FIXTURES = [REFERENCE / "fixture_flat__spring_on.json", REFERENCE / "fixture_triangle_bump__spring_off.json"]
 
 
 def load_fixture(path: Path) -> dict:
@@ -17,6 +18,4 @@ def load_fixture(path: Path) -> dict:
 
 @pytest.fixture(params=FIXTURES, ids=lambda p: p.stem)
 def sandbox_fixture(request) -> dict:
-    if not request.param.exists():
-        pytest.skip("reference fixtures not available")
     return load_fixture(request.param)

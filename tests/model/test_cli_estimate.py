@@ -35,7 +35,6 @@ def test_json_is_one_object_per_profile_with_the_listed_keys(tmp_path):
     assert objs[0]["sticking_mm"] and all(len(r) == 2 for r in objs[0]["sticking_mm"])
 
 
-@pytest.mark.skipif(not FIXTURES, reason="reference fixtures not available")
 def test_cli_json_reproduces_the_sandbox_fixture():
     fx = next(p for p in FIXTURES if "triangle" in p.name)
     ref = json.loads(fx.read_text())

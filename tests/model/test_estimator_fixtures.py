@@ -13,14 +13,14 @@ from conftest import FIXTURES
 
 
 def _estimate(fx: dict):
-    if fx["sides"] != "SINGLE":
-        pytest.skip("only single-sided fixtures are published")
+    assert fx["sides"] == "SINGLE", "the published sandbox fixtures are single-sided"
     prof = Profile.validated(fx["profiles"]["left"]["points_us"], name=fx["case"])
     return estimate(Mechanism(prof, base_spring=fx["spring_enabled"]), fabrication_checks=False)
 
 
 def test_the_fixtures_are_there():
-    assert len(FIXTURES) >= 2
+    missing = [p.name for p in FIXTURES if not p.is_file()]
+    assert not missing, f"tests/data/reference lacks {missing}"
 
 
 def test_forward_and_reverse_match_within_a_micronewton(sandbox_fixture):

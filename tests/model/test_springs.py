@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 import pytest
@@ -11,25 +10,18 @@ import pytest
 from station.errors import SpringTableError
 from station.model import springs
 
-PAPER = Path(__file__).resolve().parents[3] / "shared" / "paper" / "shape-haptics-chi22.tex"
+#: Tables 1-2 of the paper as printed (source named in the file and in tests/data/paper/README.md).
+PAPER_TABLES = Path(__file__).resolve().parents[1] / "data" / "paper" / "tables_1_2.json"
 
 
 def _paper_tables() -> tuple[dict, dict]:
-    if not PAPER.exists():
-        pytest.skip("paper source not available")
-    tex = PAPER.read_text(encoding="utf-8")
-    side_tex = tex[tex.index("FEA Slope (N/mm)} & \\textit{Adjusted Slope (0.57x)}"): tex.index("label{tab:sideslope}")]
-    base_tex = tex[tex.index("Adjusted Slope (0.49x)}"): tex.index("label{tab:baseslope}")]
-    side = {float(t): (float(f), float(a)) for t, f, a in re.findall(r"& ([12]\.\d) & (\d\.\d\d) & (\d\.\d\d)", side_tex)}
-    base = {}
-    width = None
-    for line in base_tex.splitlines():
-        m = re.match(r"\s*(\d\d\.0)\s*$", line)
-        if m:
-            width = float(m.group(1))
-        m = re.match(r"\s*& (\d\.\d) & ([\d.]+) & (\d\.\d\d) & (\d\.\d\d)", line)
-        if m:
-            base[(width, float(m.group(1)))] = (float(m.group(3)), float(m.group(4)))
+    """Side springs {T: (fea, adjusted)} and base springs {(W, T): (fea, adjusted)}."""
+    doc = json.loads(PAPER_TABLES.read_text(encoding="utf-8"))
+    side = {r["thickness_mm"]: (r["fea_slope_n_per_mm"], r["adjusted_slope_n_per_mm"]) for r in doc["side_springs"]}
+    base = {
+        (r["width_mm"], r["thickness_mm"]): (r["fea_slope_n_per_mm"], r["adjusted_slope_n_per_mm"])
+        for r in doc["base_springs"]
+    }
     return side, base
 
 
