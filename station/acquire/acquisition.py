@@ -271,8 +271,10 @@ class Acquisition:
                               seq=self.processor.last_seq)
         self.writer.flush()
         try:
-            self.client.reconnect(timeout_s=self.settings.reconnect_timeout_s)
+            self.client.reconnect(timeout_s=self.settings.reconnect_timeout_s, stop=self._stop)
         except StationError as exc2:
+            if self._stop.is_set():
+                return  # stopped while waiting: the loop ends with the stop's status and reason
             raise DisconnectedError(f"the rig disconnected and did not come back: {exc2}") from exc2
         gap_s = time.monotonic() - lost_at
         self._reconnects += 1

@@ -15,6 +15,7 @@ before the ``start`` reply (a rig just plugged in) is of the boot the handshake 
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -31,7 +32,9 @@ from station.acquire.protocol import (
     shift_message,
 )
 from station.acquire.transport import Transport, reopen_transport
-from station.errors import DeviceError, NotAStationRigError, ProtocolError, RigTimeoutError, StationError
+from station.errors import (
+    DeviceError, DisconnectedError, NotAStationRigError, ProtocolError, RigTimeoutError, StationError,
+)
 from station.firmware import protocol as wire
 
 PROTOCOL_VERSION = wire.PROTOCOL_VERSION
@@ -374,10 +377,14 @@ class RigClient:
         self.command("start")
         self.restarts += 1
 
-    def reconnect(self, timeout_s: float = 10.0) -> DeviceIdentity:
+    def reconnect(self, timeout_s: float = 10.0, *, stop: threading.Event | None = None) -> DeviceIdentity:
         """After a DisconnectedError: wait for the port to come back, identify, and resume
-        streaming if it was on (the rig rebooted, so its sequence starts again at 0)."""
-        self.transport = reopen_transport(self.transport, timeout_s=timeout_s)
+        streaming if it was on (the rig rebooted, so its sequence starts again at 0).
+        ``stop`` (a :class:`threading.Event`, set by the thread that wants the client back)
+        ends the wait with a DisconnectedError."""
+        self.transport = reopen_transport(self.transport, timeout_s=timeout_s, stop=stop)
+        if stop is not None and stop.is_set():
+            raise DisconnectedError(f"stopped before the rig on {self.transport.name} was identified")
         identity = self.identify()
         booted = any(isinstance(m, BootNotice) for part, _ in self._pending for m in part.messages)
         if self.streaming and not booted:

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import os
+import threading
 
 import serial
 
@@ -101,14 +102,19 @@ def open_transport(port_or_url: str, *, baudrate: int = DEFAULT_BAUDRATE) -> Tra
     return Transport(port, port_or_url)
 
 
-def reopen_transport(transport: Transport, *, timeout_s: float, poll_s: float = 0.1) -> Transport:
-    """Open the same port again once it reappears (after an unplug), within ``timeout_s``."""
+def reopen_transport(
+    transport: Transport, *, timeout_s: float, poll_s: float = 0.1, stop: threading.Event | None = None
+) -> Transport:
+    """Open the same port again once it reappears (after an unplug), within ``timeout_s``.
+    ``stop`` (a :class:`threading.Event`) set while waiting ends the wait at once."""
     import time
 
     transport.close()
     deadline = time.monotonic() + timeout_s
     last: TransportError | None = None
     while True:
+        if stop is not None and stop.is_set():
+            raise DisconnectedError(f"stopped while waiting for the rig on {transport.name} to come back")
         try:
             return open_transport(transport.name)
         except TransportError as exc:
@@ -117,7 +123,10 @@ def reopen_transport(transport: Transport, *, timeout_s: float, poll_s: float = 
             raise DisconnectedError(
                 f"the rig on {transport.name} did not come back within {timeout_s:g} s ({last})"
             )
-        time.sleep(poll_s)
+        if stop is not None:
+            stop.wait(poll_s)
+        else:
+            time.sleep(poll_s)
 
 
 def list_serial_ports() -> list[dict]:

@@ -299,6 +299,14 @@ class WireFaults:
         self._saturating_until = -1.0
 
     # -- time-based events ---------------------------------------------------------------
+    def schedule(self, kind: str, at_s: float) -> None:
+        """One more timed event (``disconnect``, ``reset`` or ``stall``) at rig time ``at_s``:
+        what a test does to unplug the rig at the moment it needs, not at a guessed time."""
+        with self._lock:
+            times = self._pending[kind]
+            times.append(float(at_s))
+            times.sort()
+
     def due(self, now_s: float) -> str | None:
         """The next timed event that is due (each fires once): reset, disconnect or stall."""
         with self._lock:

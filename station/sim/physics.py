@@ -69,8 +69,9 @@ class BenchConfig:
     """Unloaded time before the first cycle (for a tare)."""
     cycles: int | None = None
     """Number of press/release cycles, then rest forever; None repeats forever."""
-    t0_s: float = 0.0
-    """Rig time at which the lead-in starts (mount time)."""
+    t0_s: float | None = 0.0
+    """Rig time at which the lead-in starts (mount time); None: the hand rests until
+    :meth:`BenchSource.start_cycles` (the demo bench starts it on the first recorded sample)."""
     stroke_mm: float | None = None
     """Deepest displacement; default: the mechanism's travel, 4.5 mm (side), 10 mm (base)."""
     jitter_mm: float = 0.005
@@ -121,6 +122,10 @@ class BenchConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise SimulationError(f"{name} must be a non-negative number, got {value!r}")
+        if self.t0_s is not None and not (
+            isinstance(self.t0_s, (int, float)) and not isinstance(self.t0_s, bool) and math.isfinite(self.t0_s)
+        ):
+            raise SimulationError(f"t0_s must be a number of seconds or None, got {self.t0_s!r}")
         if self.speed_spread > 0.2:
             raise SimulationError("speed_spread above 0.2 is not a steady hand")
         if self.stroke_mm is not None and not 0 < self.stroke_mm <= 25:
@@ -416,7 +421,7 @@ class BenchSource:
                 f"not at {self._close_mm:g} mm"
             )
         self.period_s = plan.period_s
-        self._start_s = config.t0_s + config.lead_in_s
+        self._start_s = math.inf if config.t0_s is None else config.t0_s + config.lead_in_s
         self._rest_disp = plan.rest_mm
         self._rest_ratio = float(self.pot.ratio(np.array([plan.rest_mm]))[0])
         self._rest_force = float(law.force_n(np.array([plan.rest_mm]), np.array([-1.0]))[0])
@@ -454,6 +459,17 @@ class BenchSource:
             return False
         table, i, frac = found
         return bool(table.contact[i + 1 if frac >= 0.5 else i])
+
+    def start_cycles(self, t0_s: float) -> bool:
+        """Start the lead-in of a source made with ``t0_s=None`` at rig time ``t0_s`` (s);
+        the cycles follow it. Only the first call counts: True if this one started them."""
+        with self._lock:
+            if math.isfinite(self._start_s):
+                return False
+            self._start_s = float(t0_s) + self.config.lead_in_s
+            self._truth["motion"].update(t0_s=float(t0_s), first_cycle_s=self._start_s)
+            self._truth["config"]["t0_s"] = float(t0_s)
+            return True
 
     def truth(self) -> dict[str, Any]:
         """The ground truth (a fresh JSON-able dict; see docs/virtual-rig.md for every key)."""
@@ -561,7 +577,8 @@ class BenchSource:
                 "mount_offset_mm": self.pot.zero_mm - sensors.POT_ZERO_MM,
                 "stroke_mm": self.plan.bottom_mm,
                 "motion": {**self.plan.to_dict(), "jitter_mm": config.jitter_mm, "cycles": config.cycles,
-                           "t0_s": config.t0_s, "first_cycle_s": self._start_s},
+                           "t0_s": config.t0_s,
+                           "first_cycle_s": self._start_s if math.isfinite(self._start_s) else None},
                 "contact": {"actuation_mm": self._close_mm, "release_mm": self._open_mm},
                 "sensors": {
                     "force": self.force_sensor.to_dict(),

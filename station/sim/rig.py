@@ -540,6 +540,11 @@ class VirtualRig:
         self._thread.start()
         return self.path
 
+    def unplug(self) -> None:
+        """Pull the cable now: the pty closes, and after the fault plan's ``down_s`` the rig
+        comes back at the same path and boots again (as ``disconnect_at``)."""
+        self.faults.schedule("disconnect", self.clock.now_s())
+
     def mount(self, source: BenchSource) -> None:
         """Swap the bench physics (thread-safe; the next conversion sees the new source)."""
         self.machine.mount(source)

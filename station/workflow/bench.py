@@ -70,6 +70,10 @@ class Bench:
         self._abort = threading.Event()
         """Set by :meth:`close`: a recording in progress stops at once."""
         self._closing = False
+        self._not_recording = threading.Event()
+        """Clear while :meth:`record_run` owns the client (its acquisition thread and the
+        checks after it): :meth:`close` waits for it before touching the client."""
+        self._not_recording.set()
         self._last_trace: Trace | None = None
         """The last recording, shown until the next mount (review looks at it)."""
         self._mounted_mark: int | None = None
@@ -138,10 +142,10 @@ class Bench:
         return self.identity_line()
 
     def disconnect(self) -> None:
-        self._stop_monitor()
+        freed = self._stop_monitor()
         with self._lock:
             client, self._client = self._client, None
-        if client is not None:
+        if client is not None and freed:
             try:
                 client.stop()
             except StationError:
@@ -151,14 +155,22 @@ class Bench:
 
     def close(self) -> None:
         """Release everything: a recording in progress is stopped and its file closed (as
-        "aborted", with every sample so far), then the rig connection, then the virtual rig."""
-        self._closing = True
+        "aborted", with every sample so far), then the rig connection, then the virtual rig.
+
+        The client has one owner at a time: this waits until the recording (its acquisition
+        thread, also one waiting for an unplugged rig) and the monitor thread have ended
+        before it stops and closes the client. A thread still running after
+        :data:`CLOSE_TIMEOUT_S` keeps the client; it is then dropped without being touched."""
+        with self._lock:
+            self._closing = True
         self._abort.set()
-        deadline = time.monotonic() + 5.0
-        while self._acq is not None and time.monotonic() < deadline:
-            time.sleep(0.02)
+        recording_ended = self._not_recording.wait(CLOSE_TIMEOUT_S)
         try:
-            self.disconnect()
+            if recording_ended:
+                self.disconnect()
+            else:
+                with self._lock:
+                    self._client = None
         finally:
             if self.virtual is not None:
                 self.virtual.stop()
@@ -198,11 +210,16 @@ class Bench:
 
         self._monitor = Monitor(self._client, self._calibration)
 
-    def _stop_monitor(self) -> None:
+    def _stop_monitor(self) -> bool:
+        """Stop the monitor thread; True when the client is free (no monitor, or it ended)."""
         monitor, self._monitor = self._monitor, None
-        if monitor is not None:
-            monitor.stop()
-            self._lost = self._lost or monitor.lost
+        if monitor is None:
+            return True
+        freed = monitor.stop()
+        self._lost = self._lost or monitor.lost
+        if not freed:
+            self._lost = self._lost or "the rig monitor did not stop; reconnect the rig"
+        return freed
 
     def _frames_per_s(self) -> float:
         """Samples per second of rig time, as measured (the supply channel is decimated, so
@@ -411,6 +428,19 @@ class Bench:
         ``cycles`` press/release cycles are done, ``stop`` is set, or the rig is gone for
         good (a rig that comes back within ``reconnect_timeout_s`` continues the same run).
         The run file keeps every sample that arrived, with its status and reason."""
+        with self._lock:
+            if self._closing:
+                raise TransportError("the station is closing")
+            self._not_recording.clear()
+        try:
+            return self._record_run(batch=batch, sample=sample, cut=cut, stop=stop, cycles=cycles,
+                                    mechanism=mechanism, rig=rig, spring=spring, operator=operator,
+                                    timeout_s=timeout_s)
+        finally:
+            self._not_recording.set()
+
+    def _record_run(self, *, batch, sample, cut, stop, cycles, mechanism, rig, spring, operator,
+                    timeout_s) -> RecordResult:
         from station.acquire.acquisition import AcquisitionSettings, start_run
 
         if self._client is None:
@@ -419,14 +449,15 @@ class Bench:
             raise TransportError(
                 f"the rig connection was lost ({self._lost}); reconnect it on the Rig screen (1)"
             )
-        self._stop_monitor()
+        if not self._stop_monitor():
+            raise TransportError(f"{self._lost} on the Rig screen (1)")
         settings = AcquisitionSettings(
             cycles=cycles, reconnect_timeout_s=self.reconnect_timeout_s, history=DISPLAY_ROWS
         )
         acq = start_run(
             self._client, self.runs_dir, sample=sample, calibration=self._calibration,
             settings=settings, batch=batch, cut=cut, operator=operator or self.operator,
-            mechanism=mechanism, rig=rig, spring=spring,
+            mechanism=mechanism, rig=rig, spring=spring, on_rows=self._on_first_rows(),
         )
         self._acq = acq
         deadline = time.monotonic() + (timeout_s or RECORD_TIMEOUT_S)
@@ -442,11 +473,28 @@ class Bench:
         finally:
             self._last_trace = self._acq_trace(acq)
             self._acq = None
-        if result.status != "ok" and not self._answers():
+        with self._lock:
+            closing = self._closing
+        if result.status != "ok" and not closing and not self._answers():
             self._lost = result.reason
-        if self._lost is None and not self._closing:
-            self._start_monitor()
+        with self._lock:
+            if self._lost is None and not self._closing:
+                self._start_monitor()
         return RecordResult(result.path, result.status, result.reason, result.n_samples, result.cycles)
+
+    def _on_first_rows(self) -> Callable[[Any], None] | None:
+        """On the virtual rig: start the hand when the recording stores its first rows."""
+        virtual = self.virtual
+        if virtual is None:
+            return None
+        started = threading.Event()
+
+        def on_rows(rows) -> None:
+            if not started.is_set():
+                started.set()
+                virtual.start_hand()
+
+        return on_rows
 
     def recording_state(self) -> tuple[str, str]:
         """(state, message) of the recording in progress ("reconnecting", ...), else ("", "")."""
@@ -473,6 +521,9 @@ class Bench:
         )
 
 
+#: how long :meth:`Bench.close` waits for a recording to end (its acquisition thread stops
+#: within a read or a reconnect poll; this bounds a starved machine, not a normal close)
+CLOSE_TIMEOUT_S = 30.0
 #: a recording that never completes its cycles stops after this long (s)
 RECORD_TIMEOUT_S = 600.0
 #: samples of a recording kept for the live display (the file keeps them all)

@@ -19,6 +19,9 @@ from station.workflow.readings import Trace
 
 #: samples kept for the readouts, tare and the idle live trace (about 8 s at 250 SPS)
 MONITOR_SAMPLES = 2000
+#: how long :meth:`Monitor.stop` waits for the thread (each read returns within 0.1 s; this
+#: bounds a starved machine, not a normal stop)
+STOP_TIMEOUT_S = 30.0
 #: run-row columns the monitor keeps, in the order of its (n, 7) windows
 MONITOR_COLUMNS = ("force_n", "disp_mm", "direction", "raw_force", "raw_displacement",
                    "raw_supply", "time_s")
@@ -52,15 +55,20 @@ class Monitor:
         """Use this calibration (a new tare) from the next block on."""
         self.processor.calibration = calibration
 
-    def stop(self) -> None:
-        """End the session and stop streaming (unless the rig is gone)."""
+    def stop(self, timeout_s: float = STOP_TIMEOUT_S) -> bool:
+        """End the session and stop streaming (unless the rig is gone). True once the thread
+        has ended and the client is free again; False if it still runs after ``timeout_s``
+        (the client is then left untouched: it still belongs to that thread)."""
         self._stop.set()
-        self._thread.join(timeout=3.0)
+        self._thread.join(timeout=timeout_s)
+        if self._thread.is_alive():
+            return False
         if self.lost is None:
             try:
                 self.client.stop()
             except StationError:
                 pass
+        return True
 
     def _loop(self) -> None:
         t_rate, n_rate = time.monotonic(), 0

@@ -2,8 +2,11 @@
 
 :class:`VirtualBench` starts :class:`station.sim.rig.VirtualRig` (the real firmware on a pty)
 and, when the workflow mounts a sample, swaps in that cut's bench physics from
-:func:`station.sim.physics.make_source`: the N-th laser cut of the profile, pressed and
-released ``cycles`` times after a short rest for the tare, then left at rest.
+:func:`station.sim.physics.make_source`: the N-th laser cut of the profile, at rest until the
+recording stores its first sample (:meth:`VirtualBench.start_hand`), then, after a short
+lead-in, pressed and released ``cycles`` times, then left at rest. Starting on the recording,
+not on the mount, keeps the whole of every cycle in the run however long the tare and the file
+creation take on a busy machine.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ class VirtualBench:
     def __post_init__(self) -> None:
         self.rig = None
         self.pace = dict(self.pace or APP_PACE)
+        self._source = None
+        """What is mounted now (a hand waiting for :meth:`start_hand`, or a resting pose)."""
 
     def start(self) -> str:
         """Start the rig (once) and return its device path."""
@@ -56,7 +61,7 @@ class VirtualBench:
         from station.sim.physics import make_source
 
         self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=cycles,
-                                t0_s=self._now_s(), **self.pace))
+                                t0_s=None, **self.pace))
 
     def mount_spring(self, variant, sample: int, cycles: int = 3) -> None:
         from station.sim.physics import make_source
@@ -68,7 +73,14 @@ class VirtualBench:
         )
         pace = dict(self.pace, speed_mm_s=min(self.pace["speed_mm_s"], 5.0))
         self._mount(make_source(variant.rig, None, seed=self.seed, cut=sample, cycles=cycles,
-                                t0_s=self._now_s(), **pace, **dims))
+                                t0_s=None, **pace, **dims))
+
+    def start_hand(self) -> None:
+        """The recording has its first sample: the hand's lead-in starts now (rig time). Only
+        the first call after a mount counts; a pose has no hand."""
+        start = getattr(self._source, "start_cycles", None)
+        if start is not None and self.rig is not None:
+            start(self._now_s())
 
     def pose(self, *, force_n: float = 0.0, disp_mm: float = 0.0) -> None:
         """Hold the rig still: a known load on the force sensor, the slider at ``disp_mm``
@@ -83,4 +95,5 @@ class VirtualBench:
     def _mount(self, source) -> None:
         if self.rig is None:
             self.start()
+        self._source = source
         self.rig.mount(source)

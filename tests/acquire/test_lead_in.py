@@ -1,8 +1,8 @@
 """A run that starts mid-stroke: the partial stroke is stored as lead-in, never counted as a cycle.
 
 The virtual rig cycles on its own, so the acquisition starts wherever its hand happens to be;
-the bench physics is mounted with its cycle phased so that the first samples land mid-press or
-mid-release.
+the bench physics is mounted with its cycle phased so that the first sample the rig takes lands
+mid-press or mid-release, however long the run takes to start.
 """
 
 from __future__ import annotations
@@ -23,7 +23,6 @@ from station.storage.recovery import count_cycles
 
 TIME_SCALE = 2.0
 RATE_SPS = 250
-START_DELAY_S = 0.06  # wall time from mounting to the first sample, measured (configure, file, start)
 BENCH = dict(rig="side-spring", seed=3, speed_mm_s=8.0, lead_in_s=0.0)
 
 
@@ -38,6 +37,27 @@ def phase_s(source, fraction: float, rising: bool) -> float:
     return float(t[cross[0] + 1])
 
 
+class PhasedHand:
+    """``source``'s hand, shifted in time so that the first conversion the rig makes (the
+    firmware reads the ADC only to stream: the run's first sample) is ``at_s`` into cycle 0."""
+
+    def __init__(self, source, at_s: float) -> None:
+        self.source = source
+        self.at_s = at_s
+        self._shift_s: float | None = None
+
+    def _hand_time_s(self, t_s: float) -> float:
+        if self._shift_s is None:
+            self._shift_s = self.source.cycle_start_s(0) + self.at_s - t_s
+        return t_s + self._shift_s
+
+    def pin_voltages(self, t_s: float):
+        return self.source.pin_voltages(self._hand_time_s(t_s))
+
+    def contact(self, t_s: float) -> bool:
+        return self.source.contact(self._hand_time_s(t_s))
+
+
 def record_from(rig_factory, tmp_path, *, fraction: float, rising: bool, cycles: int):
     rig = rig_factory(time_scale=TIME_SCALE)
     probe = make_source(**BENCH)
@@ -46,7 +66,7 @@ def record_from(rig_factory, tmp_path, *, fraction: float, rising: bool, cycles:
     try:
         client.identify()
         # Phase the hand's cycle so that the run's first sample falls at ``at_s`` into it.
-        rig.mount(make_source(**BENCH, t0_s=rig.now_s() + START_DELAY_S * TIME_SCALE - at_s))
+        rig.mount(PhasedHand(make_source(**BENCH), at_s))
         acq = start_run(client, tmp_path, sample="mid", calibration=Calibration(), durable=False,
                         settings=AcquisitionSettings(cycles=cycles, rate_sps=RATE_SPS))
         result = acq.wait(timeout=30)
@@ -86,7 +106,8 @@ def test_a_run_started_mid_stroke_records_n_complete_cycles(rig_factory, tmp_pat
     assert lead[0] and lead.sum() > RATE_SPS * 0.2
     assert not lead[first_press:].any(), "lead-in samples after the first counted press"
     assert (direction[:first_press] == 0).all()
-    assert np.nanmax(x[lead]) > plan.rest_mm + 0.5 * stroke_mm
+    # it starts where the hand was at the first sample: ``fraction`` of the stroke
+    assert np.nanmax(x[lead]) > plan.rest_mm + (fraction - 0.1) * stroke_mm
 
     # Two counted presses, each a full stroke from rest, each followed by its release.
     presses = press_strokes(d)

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import FIXTURES
+from sandbox_fixtures import FIXTURES
 
 STATION = [sys.executable, "-m", "station"]
 

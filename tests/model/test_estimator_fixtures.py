@@ -9,7 +9,7 @@ from station.model.estimator import estimate
 from station.model.mechanism import Mechanism
 from station.model.profile import Profile
 
-from conftest import FIXTURES
+from sandbox_fixtures import FIXTURES
 
 
 def _estimate(fx: dict):

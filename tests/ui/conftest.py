@@ -27,17 +27,24 @@ def offline_app(tmp_path):
 
 @pytest.fixture
 def quick_pilot(monkeypatch):
-    """Pilot waits after each key until the process is idle (at most 1 s). With the virtual
-    rig's firmware running in this process the process is never idle, so every key would
-    cost the full second: bound that wait at a few event-loop ticks instead."""
-    import textual._wait
-    import textual.app
-    import textual.pilot
+    """Pilot.press without its wait for an idle process.
 
-    original = textual._wait.wait_for_idle
+    Pilot.press waits after each key until the process's CPU time stops advancing (at most
+    1 s, twice per key); with the virtual rig's firmware running in this process it never
+    does, so every key would cost two seconds. This press posts the same key event through
+    the public API and lets the app handle it (``pilot.pause``, which also waits for the
+    screen's pending messages); the tests then wait, with a deadline, for what the key does.
+    """
+    from textual import events
+    from textual.pilot import Pilot
 
-    async def brief_idle(min_sleep: float = 0.0, max_sleep: float = 1) -> None:
-        await original(min_sleep, min(max_sleep, 0.02))
+    async def press(self: Pilot, *keys: str) -> None:
+        for key in keys:
+            self.app.post_message(events.Key(key, key if len(key) == 1 else None))
+            await self.pause(KEY_PAUSE_S)
 
-    monkeypatch.setattr(textual.pilot, "wait_for_idle", brief_idle)
-    monkeypatch.setattr(textual.app, "wait_for_idle", brief_idle)
+    monkeypatch.setattr(Pilot, "press", press)
+
+
+#: event-loop time given to the app after each key (it yields; nothing is asserted on it)
+KEY_PAUSE_S = 0.02

@@ -34,7 +34,17 @@ async def _until(pilot, condition, timeout_s=30.0, what="condition"):
         if condition():
             return
         await pilot.pause(0.05)
-    raise AssertionError(f"timed out waiting for {what} (screen: {pilot.app.screen.__class__.__name__})")
+    app = pilot.app
+    raise AssertionError(
+        f"timed out waiting for {what} (screen: {app.screen.__class__.__name__}; "
+        f"recording: {app.bench.recording_state()}; phase: {getattr(app.runner, 'phase', None)}; "
+        f"notes: {_messages(app)[-3:]})"
+    )
+
+
+def _shows(app, selector: str) -> bool:
+    """The current screen has a widget matching ``selector`` (a dialog is open)."""
+    return bool(app.screen.query(selector))
 
 
 def _reviewing(app) -> bool:
@@ -44,6 +54,11 @@ def _reviewing(app) -> bool:
         app.runner is not None and app.runner.phase is Phase.REVIEW
         and "Enter accepts" in str(screen.query_one("#prompt").render())
     )
+
+
+def _recording_samples(app) -> int:
+    """Samples of the recording in progress on the live trace (0 while none is)."""
+    return app.bench.trace().samples if app.bench.recording_state()[0] == "running" else 0
 
 
 def _messages(app) -> list[str]:
@@ -80,36 +95,32 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("enter")  # tare + record cut 1
         await pilot.press("3")  # watch it on the Live screen: state, mounted profile, estimate
         state = lambda: str(app.screen.query_one("#live-state").render())  # noqa: E731
+        # the live curve of the recording, kept on show after it ends (until the next mount)
         pressed = lambda: (app.bench.trace().direction > 0).any()  # noqa: E731
-        # the press window is short on a 3x rig; a finished recording has shown it too
-        await _until(
-            pilot, lambda: "A (bumps) cut 1" in state() and (pressed() or _reviewing(app)),
-            what="a press",
-        )
+        await _until(pilot, lambda: "A (bumps) cut 1" in state() and pressed(), what="a press")
         assert app.bench.mounted_estimate is not None
         await pilot.press("2")
         await _until(pilot, lambda: _reviewing(app), what="cut 1 recorded")
         assert "Enter accepts" in prompt()
         await pilot.press("r")  # retake cut 1
-        assert app.runner.phase is Phase.TARE
+        await _until(pilot, lambda: app.runner.phase is Phase.TARE, what="the retake's tare")
         await pilot.press("enter")
         await _until(pilot, lambda: _reviewing(app), what="cut 1 retaken")
         await pilot.press("enter")  # accept
-        assert "cut 2 of 3" in prompt()
+        await _until(pilot, lambda: "cut 2 of 3" in prompt(), what="cut 2 asked for")
 
         await pilot.press("enter")
         await _until(pilot, lambda: _reviewing(app), what="cut 2 recorded")
         await pilot.press("f")
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#text"), what="the note dialog")
         app.screen.query_one("#text").value = "burr on edge"
         await pilot.press("enter")  # the note dialog
-        await pilot.pause()
-        assert "cut 3 of 3" in prompt()
+        await _until(pilot, lambda: not _shows(app, "#text") and "cut 3 of 3" in prompt(), what="cut 3 asked for")
 
         await pilot.press("enter")
         await _until(pilot, lambda: _reviewing(app), what="cut 3 recorded")
         await pilot.press("enter")
-        assert app.runner.finished and "finished" in prompt()
+        await _until(pilot, lambda: app.runner.finished and "finished" in prompt(), what="the batch finished")
         await pilot.press("enter")  # write the report
         await _until(pilot, lambda: app.last_report is not None, timeout_s=30, what="the report")
         assert app.last_report.exists()
@@ -158,9 +169,10 @@ async def _test_resume_after_a_crash(tmp_path):
         prompt = lambda: str(again.screen.query_one("#prompt").render())  # noqa: E731
         assert "started before" in prompt()
         await pilot.press("enter")  # resume
-        assert again.runner.phase is Phase.REVIEW and again.runner.step.cut == 2
+        await _until(pilot, lambda: again.runner.phase is Phase.REVIEW and again.runner.step.cut == 2,
+                     what="cut 2 in review")
         await pilot.press("enter")  # accept cut 2
-        assert "cut 3 of 3" in prompt()
+        await _until(pilot, lambda: "cut 3 of 3" in prompt(), what="cut 3 asked for")
         assert again.runner.progress == (2, 3)
 
 
@@ -170,10 +182,12 @@ def test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path, quick_pilot)
 
 async def _test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path):
     runs = tmp_path / "runs"
-    app = _app(runs, plan=_one_profile(cycles=3, name="unplug"), faults="disconnect_at=3s,down_s=60")
+    app = _app(runs, plan=_one_profile(cycles=3, name="unplug"), faults="down_s=60")
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
+        await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
+        app.bench.virtual.rig.unplug()
         await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
         await _until(pilot, lambda: "lost" in str(app.screen.query_one("RigStatus").render()),
                      what="the status line to say so")
@@ -192,10 +206,12 @@ def test_rig_back_within_the_run_continues_it(tmp_path, quick_pilot):
 
 async def _test_rig_back_within_the_run_continues_it(tmp_path):
     runs = tmp_path / "runs"
-    app = _app(runs, plan=_one_profile(cycles=2, name="blip"), faults="disconnect_at=3s,down_s=0.3")
+    app = _app(runs, plan=_one_profile(cycles=2, name="blip"), faults="down_s=0.3")
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
+        await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
+        app.bench.virtual.rig.unplug()
         await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
     (path,) = (runs / "blip").glob("*.h5")
     run = load_run(path)
@@ -215,7 +231,7 @@ async def _test_guided_calibration_on_the_virtual_rig(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("c")  # force: unloaded, then a 200 g mass
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#cal-title"), what="the force calibration dialog")
         await pilot.press("enter")
         await _until(pilot, lambda: "step 2 of 2" in str(app.screen.query_one("#cal-title").render()),
                      what="step 2")
@@ -224,7 +240,7 @@ async def _test_guided_calibration_on_the_virtual_rig(tmp_path):
         await _until(pilot, lambda: type(app.screen).__name__ == "RigScreen", what="the dialog to close")
 
         await pilot.press("d")  # displacement: stops at 0 and 10 mm
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#cal-title"), what="the displacement calibration dialog")
         await pilot.press("enter")
         await _until(pilot, lambda: "step 2 of 2" in str(app.screen.query_one("#cal-title").render()),
                      what="step 2")
@@ -254,24 +270,26 @@ async def _test_plan_a_batch_and_save_it(tmp_path):
     bench = Bench(tmp_path / "runs", port_lister=lambda: [])
     app = StationApp(bench, plan=_one_profile(name="planned"), start="batch", connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
+        dialog_closed = lambda: not _shows(app, "#text")  # noqa: E731
         await pilot.press("a")
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#text"), what="the add-profile dialog")
         app.screen.query_one("#text").value = "sawtooth teeth=3 height_mm=0.6 double"
         await pilot.press("enter")
-        await pilot.pause(0.1)
-        assert [p.label for p in app.plan.profiles] == ["A", "B"]
+        await _until(pilot, lambda: dialog_closed() and [p.label for p in app.plan.profiles] == ["A", "B"],
+                     what="profile B added")
         await pilot.press("e")
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#text"), what="the cuts-and-cycles dialog")
         app.screen.query_one("#text").value = "2 x 4"
         await pilot.press("enter")
-        await pilot.pause(0.1)
-        assert (app.plan.cuts, app.plan.cycles) == (2, 4)
-        assert "2 cuts, 4 cycles" in str(app.screen.query_one("#plan-title").render())
+        await _until(pilot, lambda: dialog_closed() and (app.plan.cuts, app.plan.cycles) == (2, 4),
+                     what="2 cuts x 4 cycles")
+        await _until(pilot, lambda: "2 cuts, 4 cycles" in str(app.screen.query_one("#plan-title").render()),
+                     what="the plan title")
         await pilot.press("s")
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: _shows(app, "#text"), what="the save dialog")
         app.screen.query_one("#text").value = str(tmp_path / "week.toml")
         await pilot.press("enter")
-        await pilot.pause(0.1)
+        await _until(pilot, lambda: (tmp_path / "week.toml").exists(), what="the plan saved")
     saved = load_plan(tmp_path / "week.toml")
     assert saved.profiles[1].left.generator == "sawtooth" and saved.profiles[1].symmetric
     assert (saved.cuts, saved.cycles) == (2, 4)
@@ -307,7 +325,7 @@ async def _test_o_keeps_one_profile(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         assert "o keeps profile A alone" in str(app.screen.query_one("#prompt").render())
         await pilot.press("o")
-        assert [p.label for p in app.plan.profiles] == ["A"]
+        await _until(pilot, lambda: [p.label for p in app.plan.profiles] == ["A"], what="profile A alone")
         assert len(app.plan.steps()) == 3
 
 
@@ -320,10 +338,9 @@ async def _test_the_navigation_bar_is_clickable(tmp_path):
     app = StationApp(bench, plan=demo_plan(), start="batch", connect=False)
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.click("NavBar", offset=(30, 0))  # " 4 Runs"
-        await pilot.pause()
-        assert type(app.screen).__name__ == "RunsScreen"
+        await _until(pilot, lambda: type(app.screen).__name__ == "RunsScreen", what="the Runs screen")
         await pilot.press("2")
-        assert type(app.screen).__name__ == "BatchScreen"
+        await _until(pilot, lambda: type(app.screen).__name__ == "BatchScreen", what="the Batch screen")
 
 
 def test_x_stops_a_recording_early_and_keeps_it(tmp_path, quick_pilot):
@@ -336,9 +353,7 @@ async def _test_x_stops_a_recording_early_and_keeps_it(tmp_path):
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
         await pilot.press("enter")
-        recording = lambda: app.bench.recording_state()[0] == "running"  # noqa: E731
-        await _until(pilot, lambda: recording() and app.bench.trace().samples > 20,
-                     what="a recording under way")
+        await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
         await pilot.press("x")
         await _until(pilot, lambda: _reviewing(app), what="the review")
         await _until(pilot, lambda: any("stopped early" in m for m in _messages(app)),
