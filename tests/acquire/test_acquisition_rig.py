@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import collections
 
 import numpy as np
 import pytest
@@ -63,8 +62,8 @@ def test_reset_mid_run_continues_the_same_run(rig_factory, tmp_path):
     rig = rig_factory(SineBench(), faults="reset_at=1.0s", time_scale=2.0)
     result, run, ledger = record(rig, tmp_path, duration_s=2.5)
     assert ledger["boots"] == 2 and run.meta["wire"]["resets"] == 1
-    assert collections.Counter(keys(run.data, with_seq=False)) == collections.Counter(
-        ledger_keys(ledger, with_seq=False))
+    # every delivered frame of both boots, in the order sent (boot 1, then boot 2)
+    assert keys(run.data, with_seq=False) == ledger_keys(ledger, with_seq=False)
     assert np.all(np.diff(run.data["seq"]) >= 1) and np.all(np.diff(run.data["time_s"]) >= 0)
     assert "reset" in run.events["kind"].tolist()
 
@@ -77,7 +76,8 @@ def test_disconnect_mid_run_reconnects_and_records_the_gap(rig_factory, tmp_path
     kinds = run.events["kind"].tolist()
     assert "disconnect" in kinds and "reconnect" in kinds
     assert run.meta["wire"]["reconnects"] == 1
-    assert set(keys(run.data, with_seq=False)) <= set(ledger_keys(ledger, with_seq=False))
+    # every delivered frame of both boots is stored, once, in the order sent
+    assert keys(run.data, with_seq=False) == ledger_keys(ledger, with_seq=False)
     gap = np.max(np.diff(run.data["time_s"]))
     assert gap >= 0.4  # the time without the rig shows in the run clock
     assert len(run.data) == len(set(keys(run.data)))

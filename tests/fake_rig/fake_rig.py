@@ -6,12 +6,14 @@
 - ``start_sim(tmp_path, ...)``: ``station sim`` in a subprocess on its own pty, with faults and a
   ledger; ``SimProcess.stop()`` ends it with SIGINT and returns the ledger dict.
 - ``check_against_ledger(samples, ledger)``: every accepted sample is one the firmware sent,
+  in the order sent and in its boot (the samples are a subsequence of the ledger's frames),
   and how many were lost on the wire.
 - pytest fixtures ``rig_factory`` and ``sim_factory`` that clean up after themselves.
 """
 
 from __future__ import annotations
 
+import bisect
 import contextlib
 import csv
 import json
@@ -155,23 +157,37 @@ def _key(seq: int, a0: int, a1: int, a2: int, contact: int) -> tuple[int, int, i
 
 
 def check_against_ledger(samples: Any, ledger: dict[str, Any]) -> LedgerCheck:
-    """Compare accepted samples (structured array or CSV rows) with the ledger's frames.
+    """Compare accepted samples (structured array or CSV rows, in the order accepted) with
+    the ledger's frames (in the order sent, boot after boot).
 
-    ``unmatched`` lists accepted samples the firmware never sent, ``not_delivered`` those
-    that match only frames lost on the wire (both must be empty).
+    Each sample must be the next matching frame the firmware sent after the previous sample's
+    (the samples are a subsequence of the frames): boot-aware, since after a reset the
+    sequence numbers start again and a boot-2 sample must not pass as the boot-1 frame with
+    the same numbers. ``unmatched`` lists accepted samples with no such frame,
+    ``not_delivered`` those whose frame was lost on the wire (both must be empty).
     """
-    sent = {_key(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"]) for f in ledger["frames"]}
+    frames = ledger["frames"]
+    where: dict[tuple[int, ...], list[int]] = {}
+    for i, f in enumerate(frames):
+        where.setdefault(_key(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"]), []).append(i)
     if isinstance(samples, list):
         keys = [_key(r["seq"], r["a0"], r["a1"], r["a2"], r["contact"]) for r in samples]
     else:
         keys = [_key(*row) for row in zip(samples["seq"], samples["a0"], samples["a1"],
                                           samples["a2"], samples["contact"])]
-    delivered = {_key(f["seq"], f["a0"], f["a1"], f["a2"], f["contact"])
-                 for f in ledger["frames"] if f["fate"] == "delivered"}
-    unmatched = tuple(k for k in keys if k not in sent)
-    not_delivered = tuple(k for k in keys if k in sent and k not in delivered)
-    lost = sum(1 for f in ledger["frames"] if f["fate"] != "delivered")
-    return LedgerCheck(len(keys), len(ledger["frames"]), lost, unmatched, not_delivered)
+    unmatched, not_delivered = [], []
+    after = -1  # index of the frame the previous sample matched
+    for k in keys:
+        candidates = where.get(k, [])
+        j = bisect.bisect_right(candidates, after)
+        if j == len(candidates):
+            unmatched.append(k)
+            continue
+        after = candidates[j]
+        if frames[after]["fate"] != "delivered":
+            not_delivered.append(k)
+    lost = sum(1 for f in frames if f["fate"] != "delivered")
+    return LedgerCheck(len(keys), len(frames), lost, tuple(unmatched), tuple(not_delivered))
 
 
 def read_dump(path: Path) -> list[dict[str, int]]:

@@ -34,3 +34,17 @@ def test_ledger_check_flags_a_sample_that_was_lost_on_the_wire():
     dropped = np.array([(1, 0, 11, 21, 30, 1)], dtype=SAMPLE_DTYPE)  # sent, but never delivered
     check = check_against_ledger(dropped, LEDGER)
     assert check.unmatched == () and check.not_delivered == ((1, 11, 21, 30, 1),)
+
+
+def test_ledger_check_is_boot_aware():
+    """After a reset the sequence starts again: boot 2's samples are not boot 1's frames."""
+    frame = {"a0": 10, "a1": 20, "a2": 30, "contact": 0, "fate": "delivered"}
+    ledger = {"frames": [dict(frame, seq=0, boot=1), dict(frame, seq=1, boot=1),
+                         dict(frame, seq=0, boot=2, fate="unread")]}
+    boot1_then_boot2 = np.array([(0, 0, 10, 20, 30, 0), (1, 0, 10, 20, 30, 0), (0, 0, 10, 20, 30, 0)],
+                                dtype=SAMPLE_DTYPE)
+    check = check_against_ledger(boot1_then_boot2, ledger)
+    # the third sample can only be boot 2's frame, which never reached the host
+    assert check.unmatched == () and check.not_delivered == ((0, 10, 20, 30, 0),)
+    twice = np.array([(1, 0, 10, 20, 30, 0), (1, 0, 10, 20, 30, 0)], dtype=SAMPLE_DTYPE)
+    assert check_against_ledger(twice, ledger).unmatched == ((1, 10, 20, 30, 0),)  # sent once

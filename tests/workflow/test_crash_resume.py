@@ -4,6 +4,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 from station.storage.reader import load_run
@@ -14,19 +15,34 @@ def _demo(out, env):
             "--profiles", "A", "--cuts", "3", "--cycles", "2"]
 
 
+def _wait_for(condition, timeout_s: float, what: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what}")
+        time.sleep(0.05)
+
+
 def test_killed_batch_resumes(tmp_path):
     out = tmp_path / "out"
+    batch = out / "runs" / "demo"
     env = dict(os.environ, STATION_CONFIG=str(tmp_path / "station.toml"))
     proc = subprocess.Popen(_demo(out, env), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env)
-    deadline = time.monotonic() + 60
-    for line in proc.stderr:  # progress lines: "[ 1/3] A (bumps) cut 1: ..."
-        if line.startswith("[ 1/3]") or time.monotonic() > deadline:
-            break
-    time.sleep(1.0)  # into the recording of cut 2
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=10)
-    batch = out / "runs" / "demo"
+    lines: list[str] = []  # progress lines: "[ 1/3] A (bumps) cut 1: ...", read as they come
+    reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
+    reader.start()
+    try:
+        _wait_for(lambda: any(line.startswith("[ 1/3]") for line in lines) or proc.poll() is not None,
+                  120, "cut 1 to be recorded")
+        assert proc.poll() is None, f"the demo ended before the kill: {''.join(lines)}"
+        # the run file of cut 2 exists once its recording has started
+        _wait_for(lambda: len(list(batch.glob("*.h5"))) >= 2 or proc.poll() is not None,
+                  120, "the recording of cut 2 to start")
+        assert proc.poll() is None, f"the demo ended before the kill: {''.join(lines)}"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
     before = {p.name: p.stat().st_size for p in batch.glob("*.h5")}
     assert before, "the first cut was stored before the kill"
 
