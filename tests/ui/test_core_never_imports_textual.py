@@ -1,5 +1,6 @@
 """The UI-free core: importing any core package must not pull in Textual (or the UI)."""
 
+import json
 import subprocess
 import sys
 
@@ -21,17 +22,19 @@ FIRMWARE_PROGRAMS = {"boot", "code"}
 
 
 def _submodules(package: str) -> list[str]:
+    """The package and every module in it (found on disk: a module that fails to import is
+    still listed, and then fails the test)."""
     import importlib
     import pkgutil
 
-    try:
-        pkg = importlib.import_module(package)
-    except ImportError:
-        return [package]
+    pkg = importlib.import_module(package)  # an unimportable core package fails here
     names = [package]
-    for info in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=package + "."):
+    for info in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=package + ".",
+                                      onerror=lambda name: names.append(name)):
         if package == "station.firmware" and info.name.rsplit(".", 1)[-1] in FIRMWARE_PROGRAMS:
             continue  # the board's programs: importing one on the host would run it
+        if info.name.startswith("station.sim.hostmods."):
+            continue  # CircuitPython stand-ins executed per virtual board, never imported
         names.append(info.name)
     return names
 
@@ -40,19 +43,21 @@ def _submodules(package: str) -> list[str]:
 def test_core_package_does_not_import_textual(package):
     modules = _submodules(package)
     code = (
-        "import importlib, sys\n"
+        "import importlib, json, sys\n"
         f"mods = {modules!r}\n"
         "failed = []\n"
         "for m in mods:\n"
         "    try:\n"
         "        importlib.import_module(m)\n"
-        "    except Exception as exc:\n"
-        "        failed.append((m, repr(exc)))\n"
+        "    except BaseException as exc:\n"
+        "        failed.append([m, repr(exc)])\n"
         "bad = sorted(k for k in sys.modules if k == 'textual' or k.startswith('textual.')"
         " or k.startswith('station.ui'))\n"
-        "print(repr((bad[:5], failed[:3])))\n"
+        "print(json.dumps([bad, failed]))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    bad, _failed = eval(out.stdout.strip())  # noqa: S307 - our own repr
+    bad, failed = json.loads(out.stdout.strip().splitlines()[-1])
+    assert failed == [], f"{package}: modules that do not import (so not checked): {failed}"
+    assert len(modules) > 1 or package == "station.firmware", modules
     assert bad == [], f"{package} imports {bad}"
