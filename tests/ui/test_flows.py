@@ -17,9 +17,9 @@ from station.workflow.runner import Phase
 from station.workflow.virtual import HEADLESS_PACE, VirtualBench
 
 
-def _app(runs_dir, *, plan=None, start="batch", faults=None) -> StationApp:
+def _app(runs_dir, *, plan=None, start="batch", faults=None, reconnect_timeout_s=1.5) -> StationApp:
     virtual = VirtualBench(seed=1, time_scale=3.0, pace=HEADLESS_PACE, faults=faults)
-    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=1.5)
+    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=reconnect_timeout_s)
     return StationApp(bench, plan=plan, start=start)
 
 
@@ -218,6 +218,30 @@ async def _test_rig_back_within_the_run_continues_it(tmp_path):
     assert run.status == "ok"
     kinds = set(run.events["kind"]) if len(run.events) else set()
     assert {"disconnect", "reconnect"} <= kinds
+
+
+def test_closing_the_app_while_a_recording_reconnects_ends_it_first(tmp_path, quick_pilot):
+    asyncio.run(_test_closing_the_app_while_a_recording_reconnects_ends_it_first(tmp_path))
+
+
+async def _test_closing_the_app_while_a_recording_reconnects_ends_it_first(tmp_path):
+    import threading
+
+    runs = tmp_path / "runs"
+    # unplugged for good, and a reconnect wait far longer than the test
+    app = _app(runs, plan=_one_profile(cycles=50, name="quit"), faults="down_s=600", reconnect_timeout_s=600)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, what="the rig to connect")
+        await pilot.press("enter")
+        await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
+        app.bench.virtual.rig.unplug()
+        await _until(pilot, lambda: app.bench.recording_state()[0] == "reconnecting", what="the reconnect")
+    # the app closed the bench on unmount: the recording ended before the client was closed
+    assert not [t for t in threading.enumerate() if t.name in ("acquisition", "bench-monitor") and t.is_alive()]
+    (path,) = (runs / "quit").glob("*.h5")
+    run = load_run(path)
+    assert run.status == "aborted" and "closed" in run.meta["status_reason"]
+    assert len(run.data) > 20 and "disconnect" in set(run.events["kind"])
 
 
 def test_guided_calibration_on_the_virtual_rig(tmp_path, quick_pilot):
