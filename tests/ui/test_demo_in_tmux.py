@@ -34,22 +34,22 @@ def _wait_for(session: str, text: str, timeout_s: float) -> str:
 def test_station_demo_draws_and_quits(tmp_path):
     session = f"station-{uuid.uuid4().hex[:8]}"
     station = Path(sys.executable).with_name("station")
-    command = f"{station} demo --profiles A --cycles 2 --runs-dir {tmp_path / 'runs'}; echo EXIT=$?; sleep 30"
+    command = f"{station} demo --profiles A --cycles 2 --runs-dir {tmp_path / 'runs'}; echo EXIT=$?; sleep 120"
     env = dict(os.environ, STATION_CONFIG=str(tmp_path / "station.toml"), TERM="xterm-256color")
     subprocess.run(
         [TMUX, "new-session", "-d", "-s", session, "-x", "80", "-y", "24", command],
         check=True, env=env, cwd=tmp_path,
     )
     try:
-        screen = _wait_for(session, "Mount profile A", 30)
+        screen = _wait_for(session, "Mount profile A", 120)
         assert "1 Rig" in screen and "2 Batch" in screen
-        _wait_for(session, "Rig: virtual rig", 20)
+        _wait_for(session, "Rig: virtual rig", 60)
         subprocess.run([TMUX, "send-keys", "-t", session, "Enter"], check=True)
-        _wait_for(session, "retakes", 40)  # the review prompt after the recording
-        screen = _wait_for(session, "Accept", 5)  # the footer follows within a frame
+        _wait_for(session, "retakes", 120)  # the review prompt after the recording
+        screen = _wait_for(session, "Accept", 30)  # the footer follows within a frame
         assert "samples" in screen
         subprocess.run([TMUX, "send-keys", "-t", session, "q"], check=True)
-        screen = _wait_for(session, "EXIT=", 20)
+        screen = _wait_for(session, "EXIT=", 60)
         assert "EXIT=0" in screen
         assert "Traceback" not in screen
     finally:

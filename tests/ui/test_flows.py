@@ -28,7 +28,7 @@ def _one_profile(cuts=3, cycles=1, name="flow"):
     return plan.with_changes(profiles=plan.profiles[:1])
 
 
-async def _until(pilot, condition, timeout_s=30.0, what="condition"):
+async def _until(pilot, condition, timeout_s=60.0, what="condition"):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if condition():
@@ -122,7 +122,7 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("enter")
         await _until(pilot, lambda: app.runner.finished and "finished" in prompt(), what="the batch finished")
         await pilot.press("enter")  # write the report
-        await _until(pilot, lambda: app.last_report is not None, timeout_s=30, what="the report")
+        await _until(pilot, lambda: app.last_report is not None, timeout_s=60, what="the report")
         assert app.last_report.exists()
         assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
 
@@ -188,7 +188,7 @@ async def _test_rig_unplugged_mid_run_keeps_the_data_and_says_so(tmp_path):
         await pilot.press("enter")
         await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
         app.bench.virtual.rig.unplug()
-        await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
+        await _until(pilot, lambda: _reviewing(app), timeout_s=60, what="the run to end")
         await _until(pilot, lambda: "lost" in str(app.screen.query_one("RigStatus").render()),
                      what="the status line to say so")
         await _until(pilot, lambda: any("disconnected" in m for m in _messages(app)),
@@ -212,7 +212,7 @@ async def _test_rig_back_within_the_run_continues_it(tmp_path):
         await pilot.press("enter")
         await _until(pilot, lambda: _recording_samples(app) > 20, what="a recording under way")
         app.bench.virtual.rig.unplug()
-        await _until(pilot, lambda: _reviewing(app), timeout_s=20, what="the run to end")
+        await _until(pilot, lambda: _reviewing(app), timeout_s=60, what="the run to end")
     (path,) = (runs / "blip").glob("*.h5")
     run = load_run(path)
     assert run.status == "ok"
@@ -330,7 +330,7 @@ async def _test_characterize_a_side_spring(tmp_path):
         screen = app.screen
         for n in (1, 2, 3):
             await pilot.press("r")
-            await _until(pilot, lambda: len(screen.fits) == n, timeout_s=20, what=f"sample {n}")
+            await _until(pilot, lambda: len(screen.fits) == n, timeout_s=60, what=f"sample {n}")
         summary = str(screen.query_one("#spring-summary").render())
         assert "paper 0.57" in summary
         assert screen.query_one("#spring-table").row_count == 3

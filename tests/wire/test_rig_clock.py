@@ -13,7 +13,9 @@ from station.firmware import protocol as wire
 
 
 def test_ticks_wrap_after_65_s_and_the_host_unwraps_them(rig_factory):
-    rig = rig_factory(time_scale=40.0)  # 80 s of rig time in about 2 s
+    # 80 s of rig time in about 8 s: a 10 ms wall period, which a loaded machine still keeps
+    # (at 40x, 2.5 ms, the emulated firmware fell behind under load and the steps spread)
+    rig = rig_factory(time_scale=10.0)
     tracker = SequenceTracker()
     ticks = []
     with RigClient(open_transport(rig.path)) as client:
