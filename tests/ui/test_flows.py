@@ -1,7 +1,7 @@
 """The bench flows, driven by Pilot against the virtual rig (the real firmware on a pty).
 
-The rig clock runs three times faster than the wall and the virtual hand is brisk, so a cut
-takes about a second; everything else is the real app, the real files.
+The virtual hand is brisk (the headless demo's pace) and starts on the recording's first
+sample, so a cut takes a few seconds; everything else is the real app, the real files.
 """
 
 from __future__ import annotations
@@ -17,8 +17,14 @@ from station.workflow.runner import Phase
 from station.workflow.virtual import HEADLESS_PACE, VirtualBench
 
 
+#: the rig's clock against the wall: 1, so that the firmware emulated in this process needs
+#: no more CPU than a real rig's data does (at 3x, on a loaded machine, it fell behind: sparse
+#: samples, the force and the displacement of a sample read further apart, poor spring fits)
+TIME_SCALE = 1.0
+
+
 def _app(runs_dir, *, plan=None, start="batch", faults=None, reconnect_timeout_s=1.5) -> StationApp:
-    virtual = VirtualBench(seed=1, time_scale=3.0, pace=HEADLESS_PACE, faults=faults)
+    virtual = VirtualBench(seed=1, time_scale=TIME_SCALE, pace=HEADLESS_PACE, faults=faults)
     bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=reconnect_timeout_s)
     return StationApp(bench, plan=plan, start=start)
 
@@ -127,12 +133,12 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
 
         await pilot.press("4")  # Runs: the three cuts and the retaken recording
-        table = app.screen.query_one("#runs")
-        await _until(pilot, lambda: table.row_count == 4, what="the runs listed")
+        await _until(pilot, lambda: _shows(app, "#runs") and app.screen.query_one("#runs").row_count == 4,
+                     what="the runs listed")
         await pilot.press("enter")
-        meta = app.screen.query_one("#run-meta")
-        await _until(pilot, lambda: "A-bumps" in str(meta.render()), what="a run opened")
-        assert "status" in str(meta.render())
+        meta = lambda: str(app.screen.query_one("#run-meta").render())  # noqa: E731
+        await _until(pilot, lambda: _shows(app, "#run-meta") and "A-bumps" in meta(), what="a run opened")
+        assert "status" in meta()
 
     batch = runs / "flow"
     kept = sorted(batch.glob("*.h5"))
@@ -143,7 +149,8 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
     assert [int(r.meta["cut"]) for r in runs_] == [1, 2, 3]
     flagged = [r for r in runs_ if r.meta.get("flagged")]
     assert len(flagged) == 1 and flagged[0].meta["note"] == "burr on edge"
-    assert all(len(r.data) > 50 and r.data["disp_mm"].max() > 5 for r in runs_)
+    assert all(len(r.data) > 50 and r.data["disp_mm"].max() > 5 for r in runs_), [
+        (r.meta["cut"], len(r.data), float(r.data["disp_mm"].max()), r.meta.get("status_reason")) for r in runs_]
 
 
 def test_resume_after_a_crash(tmp_path, quick_pilot):
