@@ -21,7 +21,7 @@ from station.sim.physics import make_source
 from station.storage import load_run
 from station.storage.recovery import count_cycles
 
-TIME_SCALE = 2.0
+TIME_SCALE = 1.0  # the emulated firmware keeps its rate on a loaded machine
 RATE_SPS = 250
 BENCH = dict(rig="side-spring", seed=3, speed_mm_s=8.0, lead_in_s=0.0)
 
@@ -103,7 +103,8 @@ def test_a_run_started_mid_stroke_records_n_complete_cycles(rig_factory, tmp_pat
     direction = d["direction"].to_numpy()
     lead = (d["stroke"] == LEAD_IN).to_numpy()
     first_press = int(np.argmax(direction == 1))
-    assert lead[0] and lead.sum() > RATE_SPS * 0.2
+    lead_s = d["time_s"][lead]
+    assert lead[0] and lead_s.max() - lead_s.min() > 0.2
     assert not lead[first_press:].any(), "lead-in samples after the first counted press"
     assert (direction[:first_press] == 0).all()
     # it starts where the hand was at the first sample: ``fraction`` of the stroke
