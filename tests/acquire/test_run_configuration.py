@@ -3,6 +3,7 @@ calibrations assume gain 2/3 and channels 0-2."""
 
 from __future__ import annotations
 
+import numpy as np
 from fake_rig import ConstantBench
 
 from station.acquire.acquisition import AcquisitionSettings, start_run
@@ -28,7 +29,8 @@ def test_a_run_resets_what_an_earlier_session_configured(rig_factory, tmp_path):
     assert (adc["gain"], adc["channels"], adc["rate_sps"], adc["period_ms"]) == ("2/3", "012", 860, 0)
     assert abs(run.data["force_n"].mean() - (12.25 - 4.9 * 2.0)) < 0.01  # gain 2/3 counts
     assert abs(run.data["disp_mm"].mean() - (30 * 0.3 - 5)) < 0.05  # the wiper was read
-    assert len(run.data) > 50  # not 8 SPS with a 200 ms period
+    # free running, not 8 SPS with a 200 ms period (in run time: a starved rig sends fewer)
+    assert len(run.data) > 5 and np.median(np.diff(run.data["time_s"])) < 0.05
 
 
 def test_a_run_without_a_rate_keeps_the_rate_chosen_for_it(rig_factory, tmp_path):
