@@ -63,11 +63,7 @@ COMMAND_NAMES: dict[int, str] = {
     wire.T_PING: "ping",
 }
 COMMAND_TYPES: dict[str, int] = {name: code for code, name in COMMAND_NAMES.items()}
-_KNOWN_TYPES = frozenset(
-    [wire.T_SAMPLE, wire.T_BOOT, wire.T_ERROR]
-    + list(wire.COMMAND_TYPES)
-    + [c + wire.REPLY_OFFSET for c in wire.COMMAND_TYPES]
-)
+_KNOWN_TYPES = frozenset(wire.KNOWN_TYPES)
 
 
 @dataclass(frozen=True)

@@ -18,31 +18,39 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from station.firmware.install import (
+    import shutil
+
+    from station.firmware_install import (
         DRIVE_BYTES,
         RESERVED_BYTES,
         install,
+        leftover_files,
         plan_install,
         resolve_target,
-        shadowing_files,
     )
 
     target = resolve_target(args.path, force=args.force)
     plan = plan_install()
     budget = DRIVE_BYTES - RESERVED_BYTES
     verb = "would copy" if args.dry_run else "copying"
-    print(f"{verb} to {target}:")
+    print(f"{verb} to {target} (file size, and the 512 B clusters it takes on the drive):")
     for item in plan.files:
-        print(f"  {item.dest:<36} {item.size_bytes:>7,} B")
-    print(f"  {'total':<36} {plan.total_bytes:>7,} B "
-          f"({plan.on_drive_bytes:,} B on the drive of {budget:,} B usable of {DRIVE_BYTES // 1024} KB)")
+        print(f"  {item.dest:<20} {item.size_bytes:>7,} B {item.on_drive_bytes:>7,} B")
+    print(f"  {'total':<20} {plan.total_bytes:>7,} B {plan.on_drive_bytes:>7,} B "
+          f"of the {budget:,} B a {DRIVE_BYTES // 1024} KB CIRCUITPY drive leaves for files "
+          f"({100 * plan.on_drive_bytes / budget:.0f} %)")
+    try:
+        usage = shutil.disk_usage(target)
+        print(f"  {target}: {usage.used:,} B used, {usage.free:,} B free")
+    except OSError:
+        pass
     if not plan.fits:
         raise FirmwareInstallError(
             f"the firmware needs {plan.on_drive_bytes:,} B on the drive but a Trinket M0 has "
             f"about {budget:,} B usable"
         )
-    for path in shadowing_files(target):
-        print(f"  warning: {path} is an older bundle copy of a library installed here; delete it")
+    for path in leftover_files(target):
+        print(f"  warning: {path} is left from an older install and is not used; delete it")
     if args.dry_run:
         print("dry run: nothing copied")
         return 0

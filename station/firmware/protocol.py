@@ -20,17 +20,17 @@
 # CircuitPython's struct module (MicroPython's) has pack_into/unpack_from with the "<"
 # prefix and the I, h and B codes used here; ints stay below 2**30 so they are small ints.
 
+import array
 import struct
 
 PROTOCOL_VERSION = 1
 FIRMWARE_NAME = "station-rig"
-FIRMWARE_VERSION = "1.0.0"
+FIRMWARE_VERSION = "1.1.0"
 
 SYNC0 = 0xA5
 SYNC1 = 0x5A
 HEADER_LEN = 4
-CRC_LEN = 2
-OVERHEAD = HEADER_LEN + CRC_LEN
+OVERHEAD = HEADER_LEN + 2  # and the CRC
 MAX_PAYLOAD = 250
 
 # Host -> device commands (upper case); the device answers with the lower-case letter.
@@ -40,7 +40,6 @@ T_START = 0x47  # "G" (go)
 T_STOP = 0x48  # "H" (halt)
 T_STATUS = 0x51  # "Q" (query)
 T_PING = 0x50  # "P"
-COMMAND_TYPES = (T_IDENTIFY, T_CONFIGURE, T_START, T_STOP, T_STATUS, T_PING)
 REPLY_OFFSET = 0x20  # reply type = command type + 0x20 (ASCII lower case)
 
 # Device -> host, unsolicited.
@@ -65,132 +64,112 @@ GAIN_NAMES = ("2/3", "1", "2", "4", "8", "16")
 GAIN_FULL_SCALE_V = (6.144, 4.096, 2.048, 1.024, 0.512, 0.256)
 
 
-def _make_table():
-    table = []
-    for byte in range(256):
-        crc = byte << 8
-        for _ in range(8):
-            if crc & 0x8000:
-                crc = ((crc << 1) ^ 0x1021) & 0xFFFF
-            else:
-                crc = (crc << 1) & 0xFFFF
-        table.append(crc)
-    return tuple(table)
+# Every frame type a station speaks: sample, boot, error, the commands and their replies.
+KNOWN_TYPES = bytes((T_SAMPLE, T_BOOT, T_ERROR, T_IDENTIFY, T_CONFIGURE, T_START, T_STOP,
+                     T_STATUS, T_PING))
+KNOWN_TYPES += bytes(i + REPLY_OFFSET for i in KNOWN_TYPES[3:])
+
+# The CRC's table for one nibble (4 bits) at a time: two look-ups per byte, and 16 entries
+# instead of 256. The board compiles this file into its ~17.8 KB heap, and every distinct
+# name in it stays there as a qstr: so the code here is short, reuses its few local names,
+# and is documented in comments (a docstring costs heap while the file compiles).
+CRC_TABLE = array.array("H", range(16))
+for i in range(16):
+    crc = i << 12
+    for _ in range(4):
+        crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    CRC_TABLE[i] = crc
+del i, crc
 
 
-CRC_TABLE = _make_table()
+# end - start in ms for two ticks_ms values (wrapping at TICKS_MODULUS), signed
+def ticks_diff(end, start):
+    n = (end - start) & 0x1FFFFFFF
+    return n - 0x20000000 if n & 0x10000000 else n
 
 
+# CRC-16/CCITT-FALSE of buf[start:end] (no slice is made; allocates nothing)
 def crc16(buf, start=0, end=None):
-    """CRC-16/CCITT-FALSE of buf[start:end] (no slice is made)."""
-    if end is None:
-        end = len(buf)
     crc = 0xFFFF
-    table = CRC_TABLE
-    for i in range(start, end):
-        crc = ((crc << 8) & 0xFF00) ^ table[((crc >> 8) ^ buf[i]) & 0xFF]
+    for i in range(start, len(buf) if end is None else end):
+        crc = ((crc << 4) & 0xFFFF) ^ CRC_TABLE[(crc >> 12) ^ (buf[i] >> 4)]
+        crc = ((crc << 4) & 0xFFFF) ^ CRC_TABLE[(crc >> 12) ^ (buf[i] & 0x0F)]
     return crc
 
 
-def is_known_type(frame_type):
-    if frame_type == T_SAMPLE or frame_type == T_BOOT or frame_type == T_ERROR:
-        return True
-    for command in COMMAND_TYPES:
-        if frame_type == command or frame_type == command + REPLY_OFFSET:
-            return True
-    return False
-
-
-def seal(buf, payload_len):
-    """Write sync, length and CRC around a payload already at buf[4:4 + payload_len].
-
-    buf[2] must hold the frame type. Returns the frame length in bytes.
-    """
+# Write sync, length and CRC around a payload of n bytes already at buf[4:4 + n] (buf[2]
+# holds the frame type); returns the frame length in bytes.
+def seal(buf, n):
     buf[0] = SYNC0
     buf[1] = SYNC1
-    buf[3] = payload_len
-    end = HEADER_LEN + payload_len
-    crc = crc16(buf, 2, end)
-    buf[end] = crc >> 8
-    buf[end + 1] = crc & 0xFF
-    return end + CRC_LEN
+    buf[3] = n
+    n += HEADER_LEN
+    crc = crc16(buf, 2, n)
+    buf[n] = crc >> 8
+    buf[n + 1] = crc & 0xFF
+    return n + 2
 
 
+# A reusable sample frame buffer: allocate it once, then pack_sample into it.
 def new_sample_buffer():
-    """A reusable sample frame buffer (allocate once, then pack_sample into it)."""
     buf = bytearray(SAMPLE_FRAME_LEN)
     buf[2] = T_SAMPLE
     return buf
 
 
+# Fill a buffer from new_sample_buffer() in place; allocates nothing.
 def pack_sample(buf, seq, ticks_ms, a0, a1, a2, flags):
-    """Fill a buffer from new_sample_buffer() in place; allocates nothing."""
     struct.pack_into(SAMPLE_FORMAT, buf, HEADER_LEN, seq, ticks_ms, a0, a1, a2, flags)
     return seal(buf, SAMPLE_PAYLOAD_LEN)
 
 
-def pack_text(frame_type, text):
-    """A complete frame carrying ASCII text (commands, replies, errors, boot notices)."""
-    data = text.encode()
-    if len(data) > MAX_PAYLOAD:
-        data = data[:MAX_PAYLOAD]
-    buf = bytearray(OVERHEAD + len(data))
-    buf[2] = frame_type
-    for i in range(len(data)):  # no slice assignment: small builds may lack it
-        buf[HEADER_LEN + i] = data[i]
-    seal(buf, len(data))
+# A complete frame of the given type carrying ASCII text (commands, replies, errors, boot
+# notices); text beyond MAX_PAYLOAD bytes is cut.
+def pack_text(kind, text):
+    text = text.encode()
+    n = min(len(text), MAX_PAYLOAD)
+    buf = bytearray(OVERHEAD + n)
+    buf[2] = kind
+    for i in range(n):  # no slice assignment: small builds may lack it
+        buf[HEADER_LEN + i] = text[i]
+    seal(buf, n)
     return buf
 
 
+# "k=v;k=v" from a sequence of (key, value) pairs; ";" in values becomes ","
 def encode_fields(pairs):
-    """"k=v;k=v" from a sequence of (key, value) pairs; ";" in values becomes ","."""
-    parts = []
-    for key, value in pairs:
-        parts.append(str(key) + "=" + str(value).replace(";", ","))
-    return ";".join(parts)
+    return ";".join([str(key) + "=" + str(value).replace(";", ",") for key, value in pairs])
 
 
+# The dict of a "k=v;k=v" payload (items without "=" map to "")
 def decode_fields(text):
-    """The dict of a "k=v;k=v" payload (items without "=" map to "")."""
     fields = {}
-    if not text:
-        return fields
-    for part in text.split(";"):
-        eq = part.find("=")
-        if eq < 0:
-            fields[part] = ""
-        else:
-            fields[part[:eq]] = part[eq + 1:]
+    for text in text.split(";") if text else ():
+        key, _, value = text.partition("=")
+        fields[key] = value
     return fields
 
 
+# Find the next frame in buf[start:end]. Returns (status, position, length): status 1 = a
+# valid frame at position with that length; 0 = need more bytes (a possible frame starts at
+# position); -1 = a corrupt candidate at position (bad length or CRC: skip one byte and scan
+# again); 2 = no sync in the range (bytes before position are garbage, position itself may
+# start a sync).
 def scan(buf, start, end):
-    """Find the next frame in buf[start:end].
-
-    Returns (status, position, length): status 1 = a valid frame at position with that
-    length; 0 = need more bytes (a possible frame starts at position); -1 = a corrupt
-    candidate at position (bad length or CRC: skip one byte and scan again); 2 = no sync
-    in the range (bytes before position are garbage, position itself may start a sync).
-    """
-    i = start
-    while i < end - 1:
+    for i in range(start, end - 1):
         if buf[i] == SYNC0 and buf[i + 1] == SYNC1:
             if end - i < HEADER_LEN:
                 return 0, i, 0
-            frame_type = buf[i + 2]
-            payload_len = buf[i + 3]
-            if not is_known_type(frame_type) or payload_len > MAX_PAYLOAD:
+            kind = buf[i + 2]
+            n = buf[i + 3]
+            if kind not in KNOWN_TYPES or n > MAX_PAYLOAD or (
+                    kind == T_SAMPLE and n != SAMPLE_PAYLOAD_LEN):
                 return -1, i, 0
-            if frame_type == T_SAMPLE and payload_len != SAMPLE_PAYLOAD_LEN:
-                return -1, i, 0
-            length = OVERHEAD + payload_len
-            if end - i < length:
-                return 0, i, length
-            crc = (buf[i + length - 2] << 8) | buf[i + length - 1]
-            if crc16(buf, i + 2, i + length - 2) != crc:
-                return -1, i, length
-            return 1, i, length
-        i += 1
-    if i < end and buf[i] != SYNC0:
-        i += 1
-    return 2, i, 0
+            n += OVERHEAD
+            if end - i < n:
+                return 0, i, n
+            if crc16(buf, i + 2, i + n - 2) != (buf[i + n - 2] << 8) | buf[i + n - 1]:
+                return -1, i, n
+            return 1, i, n
+    i = max(start, end - 1)
+    return 2, (i if i < end and buf[i] == SYNC0 else end), 0

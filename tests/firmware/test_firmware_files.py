@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
-import station.firmware
+from station.firmware_install import FIRMWARE_DIR as FIRMWARE
+from station.firmware_install import board_modules, plan_install
 
-FIRMWARE = Path(station.firmware.__file__).resolve().parent
-BOARD_FILES = ("boot.py", "code.py", "protocol.py")
+BOARD_FILES = tuple(f.dest for f in plan_install().files)
 
 # Built-in modules of CircuitPython 9.x on the Adafruit Trinket M0 (SAMD21, a small build).
 # Source: the "Module Support Matrix" of the CircuitPython docs
@@ -30,8 +30,9 @@ TRINKET_M0_BUILTINS = frozenset({
     "microcontroller", "micropython", "neopixel_write", "nvm", "os", "pwmio", "random", "rtc",
     "storage", "struct", "supervisor", "sys", "time", "touchio", "usb_cdc", "usb_hid", "usb_midi",
 })
-# Libraries copied to CIRCUITPY/lib by `station firmware install`, and our own protocol module.
-COPIED = frozenset({"adafruit_ads1x15", "adafruit_bus_device", "protocol"})
+# The firmware's own modules, copied next to code.py by `station firmware install` (no library
+# goes under lib/: the ADS1115 is driven at register level).
+COPIED = frozenset(board_modules())
 
 
 def imported_modules(path: Path) -> set[str]:
@@ -117,11 +118,14 @@ def _function(tree: ast.AST, name: str) -> ast.FunctionDef:
 
 
 def test_the_sample_path_allocates_nothing():
-    """Rig.sample (code.py) and the packers it calls build no objects per sample."""
+    """step (code.py), the register reads and the packers it calls build no objects per
+    sample (measured on micropython-m0 too: tests/firmware/test_on_micropython_m0.py)."""
     code = ast.parse((FIRMWARE / "code.py").read_text())
     proto = ast.parse((FIRMWARE / "protocol.py").read_text())
-    functions = [_function(code, "sample"), _function(proto, "pack_sample"),
-                 _function(proto, "seal"), _function(proto, "crc16")]
+    chip = ast.parse((FIRMWARE / "ads1115.py").read_text())
+    functions = [_function(code, "step"), _function(chip, "read"), _function(chip, "register"),
+                 _function(proto, "pack_sample"), _function(proto, "seal"),
+                 _function(proto, "crc16")]
     for function in functions:
         assert _allocations(function) == [], function.name
     # and the check can fail: pack_text allocates its frame

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from station.cli import main
-from station.firmware.install import DRIVE_BYTES, plan_install
+from station.firmware_install import DRIVE_BYTES, board_modules, plan_install
 
 
 @pytest.fixture
@@ -26,10 +26,13 @@ def test_dry_run_lists_files_and_sizes_and_copies_nothing(drive, capsys, order):
     argv = [str(drive), "--dry-run"] if order == "path-first" else ["--dry-run", str(drive)]
     assert main(["firmware", "install", *argv]) == 0
     out = capsys.readouterr().out
-    for dest in ("boot.py", "code.py", "protocol.py", "lib/adafruit_ads1x15/ads1x15.py",
-                 "lib/adafruit_bus_device/i2c_device.py"):
-        assert dest in out
-    assert "install.py" not in out  # host-only, never copied
+    plan = plan_install()
+    lines = {line.split()[0]: line.split()[1:] for line in out.splitlines()[1:] if line.startswith("  ")}
+    for item in plan.files:  # each file with its size and the clusters it takes on the drive
+        assert lines[item.dest] == [f"{item.size_bytes:,}", "B", f"{item.on_drive_bytes:,}", "B"]
+    assert f"{plan.on_drive_bytes:,} B of the" in out  # the drive use of the whole firmware
+    assert "lib/" not in out  # register-level ADS1115: no driver library on the board
+    assert "__init__.py" not in out and "install" not in out.replace("firmware install", "")
     assert "dry run" in out
     assert sorted(p.name for p in drive.iterdir()) == ["boot_out.txt"]
 
@@ -45,6 +48,30 @@ def test_install_copies_the_exact_files_and_fits_the_drive(drive, capsys):
     # a second install finds everything up to date
     assert main(["firmware", "install", str(drive)]) == 0
     assert "installed 0 file(s)" in capsys.readouterr().out
+
+
+def test_only_what_the_firmware_imports_is_copied(tmp_path):
+    """The plan follows the imports of boot.py and code.py: a module nothing imports, or one
+    imported only by such a module, stays behind; one code.py imports through another goes."""
+    firmware = tmp_path / "firmware"
+    firmware.mkdir()
+    (firmware / "boot.py").write_text("import usb_cdc\n")
+    (firmware / "code.py").write_text("import board\nimport a\nfrom b import x\n")
+    (firmware / "a.py").write_text("import c\n")
+    (firmware / "b.py").write_text("x = 1\n")
+    (firmware / "c.py").write_text("import a\n")  # circular: fine
+    (firmware / "unused.py").write_text("import d\n")
+    (firmware / "d.py").write_text("")
+    assert board_modules(firmware) == ["a", "b", "c"]
+    assert [f.dest for f in plan_install(firmware).files] == ["boot.py", "a.py", "b.py", "c.py", "code.py"]
+
+
+def test_the_real_plan_is_the_firmware_folder_minus_the_package_file():
+    from station.firmware_install import FIRMWARE_DIR
+
+    on_board = sorted(f.dest for f in plan_install().files)
+    assert on_board == sorted(p.name for p in FIRMWARE_DIR.glob("*.py") if p.name != "__init__.py")
+    assert plan_install().files[-1].dest == "code.py"  # last: writing it restarts the board
 
 
 def test_installed_firmware_runs_in_the_virtual_rig(drive):
@@ -120,7 +147,7 @@ def test_a_drive_without_room_is_refused_before_anything_is_copied(tmp_path, cap
         pytest.skip("mounting a small tmpfs needs root")
     drive = tmp_path / "CIRCUITPY"
     drive.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=32k", "tmpfs", str(drive)]).returncode:
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16k", "tmpfs", str(drive)]).returncode:
         pytest.skip("cannot mount a tmpfs here")
     try:
         (drive / "boot_out.txt").write_text("Adafruit CircuitPython 9.2.1\n")

@@ -79,7 +79,12 @@ def test_boot_notice_then_identify_configure_start_stop(rig_factory):
         ("status", None, reply_with(streaming="0", sent="0")),
         ("ping", {"n": 7}, reply_with(n="7")),
         ("start", None, reply_with(seq="0")),
-        ("configure", {"rate": 860}, refused("bad_config")),  # not while streaming
+        ("configure", {"rate": 500}, refused("bad_config")),  # a bad one leaves it streaming
+        ("status", None, reply_with(streaming="1")),
+        # a valid configure ends the stream (the host that started it is gone or done)
+        ("configure", {"rate": 860}, reply_with(rate="860")),
+        ("status", None, reply_with(streaming="0")),
+        ("start", None, reply_with(seq="0")),
         ("stop", None, lambda m: int(m.fields["sent"]) > 0),
         ("status", None, reply_with(streaming="0")),
     ])

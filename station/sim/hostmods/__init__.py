@@ -5,7 +5,7 @@ are not imported the usual way: :func:`load_modules` executes every file into a 
 object bound to one emulated board (``_machine``), so several virtual rigs can run in one
 process, each with its own ``board``, ``usb_cdc`` and clock. :func:`run_firmware` runs a
 firmware file with an ``__import__`` that serves these modules (and the firmware's own
-``protocol``) to it; everything else (``struct``, ``adafruit_ads1x15``...) is the real module.
+modules, from its folder) to it; everything else (``struct``...) is the real module.
 """
 
 from __future__ import annotations
@@ -21,13 +21,10 @@ FIRMWARE_DIR = HERE.parent.parent / "firmware"
 #: the modules provided here, in load order (board needs busio)
 HOST_MODULES = ("micropython", "gc", "time", "supervisor", "busio", "digitalio", "board", "usb_cdc")
 
-#: firmware modules that live next to code.py on the CIRCUITPY drive
-FIRMWARE_MODULES = ("protocol",)
-
-
 def load_modules(machine: Any, firmware_dir: Path = FIRMWARE_DIR) -> dict[str, types.ModuleType]:
-    """Fresh host modules bound to ``machine`` (see station.sim.rig.Machine), and the
-    firmware's own modules loaded from ``firmware_dir`` as the board would."""
+    """Fresh host modules bound to ``machine`` (see station.sim.rig.Machine). The firmware's
+    own modules (the other ``.py`` files next to code.py) are loaded by :func:`run_firmware`
+    when the firmware first imports them, as the board would."""
     modules: dict[str, types.ModuleType] = {}
     for name in HOST_MODULES:
         path = HERE / f"{name}.py"
@@ -37,24 +34,31 @@ def load_modules(machine: Any, firmware_dir: Path = FIRMWARE_DIR) -> dict[str, t
         module._modules = modules  # type: ignore[attr-defined]
         exec(compile(path.read_text(), str(path), "exec"), module.__dict__)
         modules[name] = module
-    for name in FIRMWARE_MODULES:
-        path = Path(firmware_dir) / f"{name}.py"
-        module = types.ModuleType(name)
-        module.__file__ = str(path)
-        exec(compile(path.read_text(), str(path), "exec"), module.__dict__)
-        modules[name] = module
+    modules["__firmware_dir__"] = Path(firmware_dir)  # type: ignore[assignment]
     return modules
 
 
 def run_firmware(
     path: Path, modules: dict[str, types.ModuleType], print_fn: Callable[..., None]
 ) -> dict[str, Any]:
-    """Execute one firmware file (boot.py, code.py) as CircuitPython would; returns its globals."""
+    """Execute one firmware file (boot.py, code.py) as CircuitPython would; returns its globals.
+
+    Its imports get the host modules above, the firmware's own modules from its folder
+    (each executed once, with the same imports), and else the real module (``struct``...)."""
     real_import = builtins.__import__
+    firmware_dir = Path(modules.get("__firmware_dir__", Path(path).parent))  # type: ignore[arg-type]
 
     def firmware_import(name, globals=None, locals=None, fromlist=(), level=0):
         if level == 0 and name in modules:
             return modules[name]
+        source = firmware_dir / f"{name}.py"
+        if level == 0 and "." not in name and source.is_file():
+            module = types.ModuleType(name)
+            module.__file__ = str(source)
+            module.__builtins__ = firmware_builtins  # type: ignore[attr-defined]
+            modules[name] = module  # before it runs: the board allows circular imports too
+            exec(compile(source.read_text(), str(source), "exec"), module.__dict__)
+            return module
         return real_import(name, globals, locals, fromlist, level)
 
     firmware_builtins = dict(vars(builtins))

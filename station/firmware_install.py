@@ -1,15 +1,16 @@
-"""Host-only: copy the rig firmware and its libraries onto a CIRCUITPY drive.
+"""Host-only: copy the rig firmware onto a CIRCUITPY drive (``station firmware install``).
 
-Never copied to the board. The files are ``boot.py``, ``code.py`` and ``protocol.py`` at the
-drive's root, and the Adafruit ADS1x15 and BusDevice libraries under ``lib/``, taken from
-the PyPI packages installed with the station (so the firmware always runs with the driver
-version the tests ran against). ``code.py`` is written last: CircuitPython restarts when it
-changes, and by then everything it imports is in place.
+The files are those the board runs: ``boot.py`` and ``code.py`` from ``station/firmware/``
+and every module of that folder they import, found by reading their imports
+(:func:`board_modules`), so nothing the firmware does not import is copied. The firmware
+talks to the ADS1115 at register level: no library goes under ``lib/`` (the Trinket M0's
+~17.8 KB heap has no room for ``adafruit_ads1x15``). ``code.py`` is written last:
+CircuitPython restarts when it changes, and by then everything it imports is in place.
 """
 
 from __future__ import annotations
 
-import importlib.util
+import ast
 import os
 import shutil
 import sys
@@ -18,13 +19,8 @@ from pathlib import Path
 
 from station.errors import FirmwareInstallError
 
-FIRMWARE_DIR = Path(__file__).resolve().parent
-BOARD_FILES = ("boot.py", "protocol.py", "code.py")  # code.py last (it triggers a reload)
-#: package -> the modules the firmware needs from it
-LIBRARIES = {
-    "adafruit_bus_device": ("__init__.py", "i2c_device.py"),
-    "adafruit_ads1x15": ("__init__.py", "ads1x15.py", "ads1115.py", "ads1015.py", "analog_in.py"),
-}
+FIRMWARE_DIR = Path(__file__).resolve().parent / "firmware"
+ENTRY_FILES = ("boot.py", "code.py")  # what CircuitPython runs; code.py is copied last
 DRIVE_BYTES = 64 * 1024  # the Trinket M0's CIRCUITPY drive
 #: FAT overhead of a fresh 64 KB CIRCUITPY (boot sector, FAT, root directory) and the files
 #: CircuitPython itself keeps there (boot_out.txt, settings.toml...); an estimate.
@@ -60,28 +56,38 @@ class InstallPlan:
         return self.on_drive_bytes <= DRIVE_BYTES - RESERVED_BYTES
 
 
-def _package_dir(name: str) -> Path:
-    spec = importlib.util.find_spec(name)
-    if spec is None or not spec.submodule_search_locations:
-        raise FirmwareInstallError(
-            f"the Python package {name} is not installed; pip install adafruit-circuitpython-"
-            f"{'ads1x15' if 'ads' in name else 'busdevice'}"
-        )
-    return Path(list(spec.submodule_search_locations)[0])
+def _imports(path: Path) -> list[str]:
+    """Top-level module names a firmware file imports, in the order it imports them."""
+    names: list[str] = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names += [alias.name.split(".")[0] for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.append(node.module.split(".")[0])
+    return names
 
 
-def plan_install() -> InstallPlan:
-    """The files to copy, from this station's firmware folder and installed libraries."""
-    files: list[FileCopy] = []
-    for package, modules in LIBRARIES.items():
-        root = _package_dir(package)
-        for module in modules:
-            src = root / module
-            if not src.exists():
-                raise FirmwareInstallError(f"{src} is missing from the installed {package}")
-            files.append(FileCopy(src, f"lib/{package}/{module}", src.stat().st_size))
-    for name in BOARD_FILES:
-        src = FIRMWARE_DIR / name
+def board_modules(firmware_dir: Path = FIRMWARE_DIR) -> list[str]:
+    """The firmware's own modules (files of ``firmware_dir``) that boot.py and code.py import,
+    directly or through each other, e.g. ``["protocol", "rig", ...]``; built-in modules of
+    the board (``board``, ``busio``...) are not files there and are left out."""
+    found: list[str] = []
+    pending = [firmware_dir / name for name in ENTRY_FILES]
+    while pending:
+        for name in _imports(pending.pop(0)):
+            source = firmware_dir / f"{name}.py"
+            if name not in found and source.is_file():
+                found.append(name)
+                pending.append(source)
+    return found
+
+
+def plan_install(firmware_dir: Path = FIRMWARE_DIR) -> InstallPlan:
+    """The files to copy: boot.py, the modules the firmware imports, then code.py."""
+    names = [ENTRY_FILES[0], *(f"{m}.py" for m in board_modules(firmware_dir)), ENTRY_FILES[1]]
+    files = []
+    for name in names:
+        src = Path(firmware_dir) / name
         files.append(FileCopy(src, name, src.stat().st_size))
     return InstallPlan(tuple(files))
 
@@ -188,18 +194,22 @@ def _up_to_date(dest: Path, source: Path) -> bool:
         return False
 
 
-def shadowing_files(target: Path) -> list[str]:
-    """Bundle .mpy copies of our libraries already on the drive: with both a .py and an .mpy
-    of a module on the drive, which one is imported is up to CircuitPython's import order,
-    so the technician is told to remove the old ones."""
+#: libraries that earlier versions of the firmware installed under lib/ (no longer used)
+OLD_LIBRARIES = ("adafruit_ads1x15", "adafruit_bus_device")
+
+
+def leftover_files(target: Path) -> list[str]:
+    """What an earlier install left that this firmware does not use: ``.mpy`` copies of its
+    own modules (with a ``.py`` and an ``.mpy`` of a module on the drive, which one is
+    imported is up to CircuitPython's import order) and the old driver libraries under
+    ``lib/`` (they only take drive space now). The technician is told to delete them."""
     found = []
-    for package, modules in LIBRARIES.items():
-        for module in modules:
-            mpy = target / "lib" / package / (module[:-3] + ".mpy")
-            if mpy.exists():
-                found.append(str(mpy.relative_to(target)))
-    for package in LIBRARIES:
-        mpy = target / "lib" / (package + ".mpy")
+    for item in plan_install().files:
+        mpy = target / (item.dest[:-3] + ".mpy")
         if mpy.exists():
             found.append(str(mpy.relative_to(target)))
+    for package in OLD_LIBRARIES:
+        for path in (target / "lib" / package, target / "lib" / (package + ".mpy")):
+            if path.exists():
+                found.append(str(path.relative_to(target)))
     return found
