@@ -179,3 +179,64 @@ def test_the_oscillator_error_scales_the_conversion_time():
     assert read_reg(chip, 0x01) & 0x8000 == 0
     clock.t = 1.01 / (128 * 1.1)
     assert read_reg(chip, 0x01) & 0x8000
+
+
+# -- the firmware's own register code (station/firmware/ads1115.py) on the same chip --------
+
+def _firmware_adc(source, *, with_chip=True):
+    """The firmware's ADS1115 class on the emulated bus, as the board's code.py imports it."""
+    clock = ManualClock()
+    bus = I2CBus()
+    chip = ADS1115(source, clock, wait_for_conversion=True)
+    if with_chip:
+        bus.devices[0x48] = chip
+    board = types.SimpleNamespace(bus=bus, i2c_pullups=True,
+                                  ms_since_boot=lambda: int(clock.t * 1000))
+    modules = hostmods.load_modules(board)
+    firmware_ads = hostmods.import_firmware("ads1115", modules).ADS1115
+    return firmware_ads, modules["busio"].I2C(None, None), chip, clock
+
+
+@pytest.mark.parametrize("pga,full_scale", list(enumerate((6.144, 4.096, 2.048, 1.024, 0.512, 0.256))))
+def test_firmware_reads_each_channel_at_each_gain(pga, full_scale):
+    volts = (2.5, 1.25, 5.0, 0.1)
+    firmware_ads, i2c, chip, clock = _firmware_adc(ConstantBench(volts))
+    adc = firmware_ads(i2c, 0x48)
+    adc.set(pga, 7)
+    for channel in range(3):
+        assert adc.read(channel) == volts_to_code(volts[channel], full_scale)
+        assert chip.single_shot and chip.full_scale_v == full_scale
+        assert (chip.config >> 12) & 7 == 4 + channel  # MUX: AINx against GND
+        assert chip.config & 0x3 == 0x3  # comparator off
+
+
+@pytest.mark.parametrize("dr_field,rate", list(enumerate(DATA_RATES_SPS)))
+def test_firmware_waits_one_conversion_time_per_read(dr_field, rate):
+    firmware_ads, i2c, chip, clock = _firmware_adc(ConstantBench((1.0, 0, 0, 0)))
+    adc = firmware_ads(i2c, 0x48)
+    adc.set(1, dr_field)
+    start = clock.t
+    assert adc.read(0) == volts_to_code(1.0, 4.096)
+    assert chip.data_rate_sps == rate
+    assert clock.t - start == pytest.approx(1 / rate)  # it polled OS until the conversion ended
+
+
+def test_firmware_and_official_driver_read_the_same_codes():
+    volts = (3.3, 0.7, 4.8, 0.0)
+    firmware_ads, i2c, _, _ = _firmware_adc(ConstantBench(volts))
+    ours = firmware_ads(i2c, 0x48)
+    driver_i2c, _, _ = _driver(ConstantBench(volts))
+    for gain, pga in ((2 / 3, 0), (1, 1), (2, 2)):
+        theirs = DriverADS1115(driver_i2c, gain=gain, data_rate=860)
+        ours.set(pga, 7)
+        for pin in (ads1x15.Pin.A0, ads1x15.Pin.A1, ads1x15.Pin.A2):
+            assert ours.read(pin) == AnalogIn(theirs, pin).value
+
+
+def test_firmware_below_ground_is_negative_and_a_missing_chip_is_an_oserror():
+    firmware_ads, i2c, _, _ = _firmware_adc(ConstantBench((-1.0, 0, 0, 0)))
+    adc = firmware_ads(i2c, 0x48)
+    assert adc.read(0) == round(-0.3 / 6.144 * 32768) < 0  # clamped by the input diode
+    firmware_ads, i2c, _, _ = _firmware_adc(ConstantBench(), with_chip=False)
+    with pytest.raises(OSError):
+        firmware_ads(i2c, 0x48)

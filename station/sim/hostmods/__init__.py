@@ -38,36 +38,48 @@ def load_modules(machine: Any, firmware_dir: Path = FIRMWARE_DIR) -> dict[str, t
     return modules
 
 
-def run_firmware(
-    path: Path, modules: dict[str, types.ModuleType], print_fn: Callable[..., None]
+def firmware_builtins(
+    modules: dict[str, types.ModuleType], print_fn: Callable[..., None], firmware_dir: Path
 ) -> dict[str, Any]:
-    """Execute one firmware file (boot.py, code.py) as CircuitPython would; returns its globals.
-
-    Its imports get the host modules above, the firmware's own modules from its folder
-    (each executed once, with the same imports), and else the real module (``struct``...)."""
+    """The builtins firmware code runs with: an ``__import__`` that serves the host modules
+    above, the firmware's own modules from ``firmware_dir`` (each executed once, with these
+    same builtins, as the board would import them), and else the real module (``struct``...)."""
     real_import = builtins.__import__
-    firmware_dir = Path(modules.get("__firmware_dir__", Path(path).parent))  # type: ignore[arg-type]
 
     def firmware_import(name, globals=None, locals=None, fromlist=(), level=0):
         if level == 0 and name in modules:
             return modules[name]
-        source = firmware_dir / f"{name}.py"
+        source = Path(firmware_dir) / f"{name}.py"
         if level == 0 and "." not in name and source.is_file():
             module = types.ModuleType(name)
             module.__file__ = str(source)
-            module.__builtins__ = firmware_builtins  # type: ignore[attr-defined]
+            module.__builtins__ = result  # type: ignore[attr-defined]
             modules[name] = module  # before it runs: the board allows circular imports too
             exec(compile(source.read_text(), str(source), "exec"), module.__dict__)
             return module
         return real_import(name, globals, locals, fromlist, level)
 
-    firmware_builtins = dict(vars(builtins))
-    firmware_builtins["__import__"] = firmware_import
-    firmware_builtins["print"] = print_fn
+    result = dict(vars(builtins))
+    result["__import__"] = firmware_import
+    result["print"] = print_fn
+    return result
+
+
+def import_firmware(name: str, modules: dict[str, types.ModuleType]) -> types.ModuleType:
+    """One firmware module (e.g. ``ads1115``), imported as the firmware would import it."""
+    firmware_dir = Path(modules.get("__firmware_dir__", FIRMWARE_DIR))  # type: ignore[arg-type]
+    return firmware_builtins(modules, print, firmware_dir)["__import__"](name)
+
+
+def run_firmware(
+    path: Path, modules: dict[str, types.ModuleType], print_fn: Callable[..., None]
+) -> dict[str, Any]:
+    """Execute one firmware file (boot.py, code.py) as CircuitPython would; returns its globals."""
+    firmware_dir = Path(modules.get("__firmware_dir__", Path(path).parent))  # type: ignore[arg-type]
     namespace: dict[str, Any] = {
         "__name__": "__main__",
         "__file__": str(path),
-        "__builtins__": firmware_builtins,
+        "__builtins__": firmware_builtins(modules, print_fn, firmware_dir),
     }
     exec(compile(Path(path).read_text(), str(path), "exec"), namespace)
     return namespace
