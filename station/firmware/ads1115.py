@@ -19,9 +19,9 @@ class ADS1115:
         self.buf = bytearray(3)  # pointer byte, then a 16-bit register value
         self.value = bytearray(2)
         # CircuitPython's busio.I2C needs the lock for every transaction; the firmware is
-        # the bus's only user, so it takes it once and keeps it.
-        while not i2c.try_lock():
-            pass
+        # the bus's only user, so it takes it once and keeps it (False: it already has it,
+        # from an earlier try on the same board.I2C()).
+        i2c.try_lock()
         self.register(1)  # OSError (ENODEV) when no chip answers
 
     # gain: the PGA field 0..5 (6.144 .. 0.256 V full scale); rate: the DR field 0..7
