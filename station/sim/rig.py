@@ -3,8 +3,8 @@
 :class:`VirtualRig` opens a pty, and in a thread of this process runs the very files that
 ``station firmware install`` copies to the board (``station/firmware/boot.py`` then
 ``code.py``) on the host versions of ``board``, ``busio``, ``usb_cdc``, ``supervisor``...
-(:mod:`station.sim.hostmods`), with the real ``adafruit_ads1x15`` driver talking to the
-register-level chip of :mod:`station.sim.ads1115`. The chip samples the bench physics
+(:mod:`station.sim.hostmods`), the firmware's own register-level ADS1115 code talking to
+the emulated chip of :mod:`station.sim.ads1115`. The chip samples the bench physics
 (``source.pin_voltages(t_s)``, ``source.contact(t_s)``) on the rig's one clock, which is
 also what ``supervisor.ticks_ms()`` and ``time.sleep`` use. ``time_scale`` > 1 runs that
 clock faster than the wall clock (for demos and quick tests).
