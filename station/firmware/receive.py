@@ -11,7 +11,8 @@ def poll(rig, timeout):
     if timeout > 0:
         port.timeout = timeout
         data = port.read(1)
-        rig.rx.extend(data)
+        if data:
+            rig.rx.extend(data)
     n = port.in_waiting
     if n:
         rig.rx.extend(port.read(n))
