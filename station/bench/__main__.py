@@ -1,7 +1,7 @@
 import importlib
 import sys
 
-NAMES = ("estimator", "decode", "compare", "report", "rig", "demo")
+NAMES = ("estimator", "decode", "compare", "report", "rig", "demo", "storage")
 
 
 def main(argv: list[str]) -> int:

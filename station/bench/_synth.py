@@ -21,24 +21,17 @@ from station.storage import RunWriter
 from station.storage.layout import empty_rows
 
 
-def synth_run(
-    runs_dir: str | Path,
-    *,
-    sample: str,
-    cut: int = 1,
-    batch: str = "bench",
-    mechanism: Any = None,
-    rig: str = "mechanism",
-    seed: int = 0,
-    cycles: int = 3,
-    rate_sps: float = 250.0,
-    operator: str = "bench",
-    speed_mm_s: float = 5.0,
-    **options: Any,
-) -> tuple[Path, dict[str, Any]]:
-    """Write one run file; returns its path and the bench's ground truth."""
-    src = make_source(rig, mechanism, seed=seed, cut=cut, cycles=cycles, speed_mm_s=speed_mm_s, **options)
-    end_s = src.cycle_start_s(cycles) + 0.5
+def synth_rows(*, seconds: float, rate_sps: float, rig: str = "mechanism", seed: int = 0) -> np.ndarray:
+    """``seconds`` of run rows at ``rate_sps`` from a bench that cycles for as long as that takes."""
+    cycles = 3
+    src = make_source(rig, None, seed=seed, cycles=cycles)
+    while src.cycle_start_s(cycles) < seconds:
+        cycles *= 2
+        src = make_source(rig, None, seed=seed, cycles=cycles)
+    return _rows_of(src, seconds, rate_sps)[0]
+
+
+def _rows_of(src: Any, end_s: float, rate_sps: float) -> tuple[np.ndarray, Calibration, int]:
     t = np.arange(0.0, end_s, 1.0 / rate_sps)
     volts = np.array([src.pin_voltages(x) for x in t.tolist()])
     counts = np.clip(np.round(volts / VOLTS_PER_COUNT), -32768, 32767).astype(np.int16)
@@ -61,7 +54,27 @@ def synth_run(
     rows["stroke"] = stroke
     rows["direction"] = direction
     rows["contact"] = contact
+    return rows, cal, n_cycles
 
+
+def synth_run(
+    runs_dir: str | Path,
+    *,
+    sample: str,
+    cut: int = 1,
+    batch: str = "bench",
+    mechanism: Any = None,
+    rig: str = "mechanism",
+    seed: int = 0,
+    cycles: int = 3,
+    rate_sps: float = 250.0,
+    operator: str = "bench",
+    speed_mm_s: float = 5.0,
+    **options: Any,
+) -> tuple[Path, dict[str, Any]]:
+    """Write one run file; returns its path and the bench's ground truth."""
+    src = make_source(rig, mechanism, seed=seed, cut=cut, cycles=cycles, speed_mm_s=speed_mm_s, **options)
+    rows, cal, n_cycles = _rows_of(src, src.cycle_start_s(cycles) + 0.5, rate_sps)
     truth = src.truth()
     spring = None
     if rig != "mechanism":
