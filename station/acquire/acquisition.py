@@ -314,25 +314,31 @@ class Acquisition:
 
     def _finish(self, status: str, reason: str) -> None:
         self._set_state("stopping")
+        final = None
         try:
             sent = self.client.stop()
             # Samples that arrived between our last read and the stop reply are valid: store them.
-            self._store(self.processor.process(self.client.read(0.0)))
+            final = self.processor.process(self.client.read(0.0))
             self.processor.tracker.finish(sent)  # samples lost at the very end count too
         except Exception:  # noqa: BLE001 - the rig may be gone; the run is closed regardless
             pass
         cycles = self.processor.segmenter.cycles
         try:
+            if final is not None:
+                self._store(final)
             self.writer.update_wire(self._wire())
             self.writer.add_event("stop", reason[:240], time_s=self.processor.last_time_s,
                                   seq=self.processor.last_seq)
-        except StationError:
-            pass
+        except StationError as exc:
+            # A storage failure is never an ``ok`` run; the writer also forces ``failed``.
+            status, reason = "failed", f"storage: {exc}; {reason}" if reason else f"storage: {exc}"
         self.writer.close(status, reason, cycles=cycles)
+        # What the file says, not what was asked: the writer turns a failed store into "failed".
+        status, reason = self.writer.status, self.writer.status_reason
         with self._lock:
             self._result = AcquisitionResult(
                 path=self.writer.path, status=status, reason=reason,
-                n_samples=self.processor.stored, cycles=cycles,
+                n_samples=self.writer.n_samples, cycles=cycles,
                 duration_s=self.processor.last_time_s, wire=self._wire(),
             )
             self._state = "done"

@@ -59,7 +59,9 @@ ENTRY_INT_ATTRS = ("cut", "flagged", "n_samples", "cycles") + tuple(
     f"wire_{name}" for name in WIRE_FIELDS
 )
 
-CHUNK_ROWS = 8192
+#: Rows per chunk of a live recording's columns: uncompressed, so each flush writes only its
+#: new rows in place; small, so the last, partly filled chunk costs little (see docs/storage.md).
+LIVE_CHUNK_ROWS = 1024
 
 
 def empty_rows(n: int = 0) -> np.ndarray:

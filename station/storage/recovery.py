@@ -1,7 +1,7 @@
 """``recover``: finalize run files whose writer died (kill -9, power loss, crash).
 
 Such a file is intact up to its last flush but HDF5 still marks it "open for write". Recovery
-copies it (raw chunk copy, no recompression) into a fresh file, marks it ``incomplete`` with a
+copies it into a fresh, compact file (:func:`station.storage.compact.copy_compact`), marks it ``incomplete`` with a
 reason and the wire statistics of the last flush, and atomically replaces the original. A file
 whose writer is still alive (it holds a lock on the file) is left alone.
 """
@@ -19,6 +19,7 @@ import numpy as np
 
 from station.errors import StationError, StorageError
 from station.storage import layout
+from station.storage.compact import copy_compact
 from station.storage.listing import run_files
 from station.storage.reader import is_open_for_write, open_run_file
 from station.storage.writer import utc_now_iso
@@ -39,7 +40,8 @@ def recover(folder: str | Path) -> list[RecoveredRun]:
     root = Path(folder)
     if not root.exists():
         raise StorageError(f"no such folder: {root}")
-    results = [_remove_partial(p) for p in sorted(root.rglob(".*.h5.part"))]
+    leftovers = sorted(root.rglob(".*.h5.part")) + sorted(root.rglob(".*.h5.*.pack"))
+    results = [_remove_partial(p) for p in leftovers]
     for path in run_files(root):
         if is_open_for_write(path):
             results.append(recover_file(path))
@@ -82,13 +84,8 @@ def _rewrite_closed(path: Path) -> int:
 
 def _copy_closed(path: Path, tmp: Path) -> int:
     with open_run_file(path) as src, h5py.File(tmp, "w", libver="latest") as dst:
-        for key, value in src.attrs.items():
-            dst.attrs[key] = value
-        src.copy(src[layout.ENTRY], dst, name=layout.ENTRY)
+        n = copy_compact(src, dst)  # equal lengths even if the kill came between two columns
         data = dst[layout.DATA]
-        n = min(data[ds].shape[0] for ds in layout.DATASET_OF.values())
-        for ds in layout.DATASET_OF.values():
-            data[ds].resize((n,))  # equal lengths even if the kill came between two columns
         attrs = dst[layout.ENTRY].attrs
         if not str(attrs.get("end_time", "")):
             last_s = float(data["time"][n - 1]) if n else 0.0
@@ -132,7 +129,8 @@ def _end_time(start_time: str, last_s: float) -> str:
 
 
 def _remove_partial(path: Path) -> RecoveredRun | None:
-    """A ``.part`` file is a run file that died during creation: it never held samples."""
+    """A ``.part`` file is a run file that died during creation: it never held samples; a
+    ``.pack`` file is a compact copy that died before it replaced its (intact) original."""
     fd = os.open(path, os.O_RDONLY)
     try:
         try:
@@ -140,6 +138,8 @@ def _remove_partial(path: Path) -> RecoveredRun | None:
         except BlockingIOError:
             return None  # being created right now
         path.unlink(missing_ok=True)
-        return RecoveredRun(path, "removed", "half-created file without samples")
+        what = "half-created file without samples" if path.suffix == ".part" else \
+            "half-written compact copy (the run itself is intact)"
+        return RecoveredRun(path, "removed", what)
     finally:
         os.close(fd)

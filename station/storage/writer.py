@@ -2,9 +2,14 @@
 
 The file is created complete (every group, dataset and attribute the layout names), then
 switched to SWMR mode; from then on the writer only appends rows and rewrites attribute
-values, and flushes at least every ``flush_interval_s``. A process killed at any moment
-leaves a file that opens (with ``swmr=True``; :func:`station.storage.reader.open_run_file`
-does that for you) holding every row up to the last flush. See ``docs/storage.md``.
+values. It hands its rows to the OS at least every ``flush_interval_s`` (20 ms) and fsyncs
+at least every ``fsync_interval_s`` (0.4 s). A process killed at any moment leaves a file
+that opens (with ``swmr=True``; :func:`station.storage.reader.open_run_file` does that for
+you) holding every row up to the last flush. Live columns are uncompressed and written in
+place; the closed file is compacted (:mod:`station.storage.compact`). Free space is checked
+after every flush against ``min_free_bytes`` plus :data:`RESERVE_BYTES`, the room the last
+flush and the close need, so a full disk stops the run with every row written and HDF5
+never meets ``ENOSPC``. See ``docs/storage.md``.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from typing import Any, Callable, Mapping
 
 import h5py
 import numpy as np
+from h5py import h5s
 
 from station import __version__
 from station.errors import StorageError
@@ -30,8 +36,15 @@ from station.storage.paths import batch_dir, run_stem, safe_id, utc_stamp
 IN_PROGRESS_REASON = "run in progress, or the program stopped before closing the file"
 #: Below this much free space the writer stops the run cleanly (bytes).
 DEFAULT_MIN_FREE_BYTES = 16 * 1024 * 1024
-#: Per-dataset chunk cache: room for the chunk being filled (8192 rows x 8 bytes) and one more.
-CHUNK_CACHE_BYTES = 4 * layout.CHUNK_ROWS * 8
+#: Kept free on top of ``min_free_bytes`` (also when that is 0): a new live chunk for every
+#: column twice over, plus room for the events, the wire log and the metadata the close
+#: rewrites. The run stops when less is free, so the final rows, the stop event and the
+#: status always fit.
+RESERVE_BYTES = 2 * layout.LIVE_CHUNK_ROWS * layout.ROW_DTYPE.itemsize + 128 * 1024
+#: Room a new, empty run file takes.
+_NEW_FILE_BYTES = 64 * 1024
+#: Rows a stopping writer (disk full) still takes: what arrives between the stop and the end.
+_ROWS_AFTER_FULL = layout.LIVE_CHUNK_ROWS
 
 
 def utc_now_iso() -> str:
@@ -90,8 +103,10 @@ class RunWriter:
         lock_fd: int,
         *,
         flush_interval_s: float,
+        fsync_interval_s: float,
         min_free_bytes: int,
         durable: bool,
+        compact: bool,
         clock: Callable[[], float],
     ) -> None:
         self._path = path
@@ -108,13 +123,21 @@ class RunWriter:
         self._wire_dirty = False
         self._n_rows = 0
         self._flush_interval_s = flush_interval_s
-        self._min_free_bytes = min_free_bytes
+        self._fsync_interval_s = fsync_interval_s
+        self._stop_below = max(0, min_free_bytes) + RESERVE_BYTES
         self._durable = durable
+        self._compact = compact
         self._clock = clock
         self._t0 = clock()
-        self._last_flush = self._t0
+        self._last_flush = self._last_fsync = self._t0
         self._closed = False
+        #: why the file cannot be written any more (an I/O error): the run is failed
         self._broken: str | None = None
+        #: why the run must stop (the disk is nearly full): the last rows still fit
+        self._full: str | None = None
+        self._rows_at_full = 0
+        self._status = "incomplete"
+        self._status_reason = IN_PROGRESS_REASON
 
     # -- creation ---------------------------------------------------------------------------
 
@@ -136,9 +159,11 @@ class RunWriter:
         profile: Any = None,
         extra: Mapping[str, Any] | None = None,
         has_contact: bool = True,
-        flush_interval_s: float = 0.25,
+        flush_interval_s: float = 0.02,
+        fsync_interval_s: float = 0.4,
         min_free_bytes: int = DEFAULT_MIN_FREE_BYTES,
         durable: bool = True,
+        compact: bool = True,
         clock: Callable[[], float] = time.monotonic,
     ) -> "RunWriter":
         """Create ``runs_dir/<batch>/<sample>_cut<N>_<UTC stamp>.h5`` and open it for appending.
@@ -153,14 +178,14 @@ class RunWriter:
             raise StorageError(f"cannot create the run folder {folder}: {exc.strerror or exc}") from exc
         if not os.access(folder, os.W_OK):
             raise StorageError(f"the run folder {folder} is not writable")
-        _check_free_space(folder, min_free_bytes)
+        _check_free_space(folder, max(0, min_free_bytes) + RESERVE_BYTES + _NEW_FILE_BYTES)
         stem = run_stem(sample, cut, utc_stamp())
         part = folder / f".{stem}.{os.getpid()}.h5.part"
         try:
-            # A small chunk cache: appends only touch the last chunk of each dataset, and
-            # HDF5's default (1 MiB per dataset, filled with finished chunks) makes memory
-            # climb with run length. w0=1 evicts fully written chunks first.
-            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=CHUNK_CACHE_BYTES, rdcc_w0=1.0)
+            # No chunk cache: the live columns are uncompressed, so HDF5 writes each append's
+            # rows straight to their place in the file (handed to the OS at once, nothing
+            # rewritten), and memory does not grow with run length.
+            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
         lock_fd = -1
@@ -189,7 +214,8 @@ class RunWriter:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
         writer = cls(
             final, h5, lock_fd, flush_interval_s=flush_interval_s,
-            min_free_bytes=min_free_bytes, durable=durable, clock=clock,
+            fsync_interval_s=fsync_interval_s, min_free_bytes=min_free_bytes,
+            durable=durable, compact=compact, clock=clock,
         )
         return writer
 
@@ -209,23 +235,41 @@ class RunWriter:
     def closed(self) -> bool:
         return self._closed
 
+    @property
+    def status(self) -> str:
+        """The status stored by :meth:`close` (``incomplete`` before)."""
+        return self._status
+
+    @property
+    def status_reason(self) -> str:
+        """The reason stored by :meth:`close`."""
+        return self._status_reason
+
+    @property
+    def stopping(self) -> str | None:
+        """Why the run must stop (disk nearly full, or a write failed), or None."""
+        return self._broken or self._full
+
     # -- appending --------------------------------------------------------------------------
 
     def append(self, block: np.ndarray) -> None:
         """Append rows (:data:`~station.storage.layout.ROW_DTYPE`); flushes when one is due.
 
-        Raises :class:`StorageError` when the file cannot be written (disk full, I/O error);
-        rows flushed before stay in the file.
+        Raises :class:`StorageError` when the file cannot be written (an I/O error) or the
+        disk is nearly full (every row appended so far is written first). After that a
+        stopping run still takes the rows that arrive until it is closed (up to
+        :data:`~station.storage.layout.LIVE_CHUNK_ROWS`).
         """
         self._check_usable()
         if block.dtype != layout.ROW_DTYPE:
             raise TypeError(f"append() takes ROW_DTYPE rows, not {block.dtype}")
+        if self._full is not None and self.n_samples + len(block) > self._rows_at_full + _ROWS_AFTER_FULL:
+            raise StorageError(f"{self._full}; no more rows are taken")
         if len(block):
             self._pending.append(block.copy() if block.base is not None else block)
             self._pending_rows += len(block)
-        if self._pending_rows >= layout.CHUNK_ROWS * 8:
-            self._write_pending()
-        self.flush_if_due()
+        if self._full is None:
+            self.flush_if_due()
 
     def add_event(self, kind: str, detail: str = "", *, time_s: float = math.nan, seq: int = -1) -> None:
         """Record an event (``reconnect``, ``reset``, ``gap``, ``stop``...); stored at the next flush."""
@@ -246,47 +290,86 @@ class RunWriter:
             return True
         return False
 
-    def flush(self) -> None:
-        """Write every pending row, event and wire count, and flush the file to disk."""
+    def flush(self, *, durable: bool | None = None) -> None:
+        """Write every pending row, event and wire count and hand them to the OS; fsync if
+        ``fsync_interval_s`` has passed (or ``durable=True``). Then check the free space:
+        below ``min_free_bytes`` + :data:`RESERVE_BYTES` it raises :class:`StorageError`
+        ("disk full"), with everything written; the run should stop and close."""
         self._check_usable()
-        try:
-            _check_free_space(self._path.parent, self._min_free_bytes)
-            self._write_pending()
-            self._write_events()
-            self._write_wire()
-            # No attribute is touched here: while readers may be attached (SWMR) only datasets
-            # grow; n_samples and the wire counts are written once, at close.
-            self._h5.flush()
+        now = self._clock()
+        if self._pending_rows or self._pending_events or self._wire_dirty:
+            try:
+                self._check_room_for_pending()
+                self._write_pending()
+                self._write_events()
+                self._write_wire()
+                # No attribute is touched here: while readers may be attached (SWMR) only
+                # datasets grow; n_samples and the wire counts are written once, at close.
+                self._h5.flush()
+            except StorageError as exc:
+                self._broken = str(exc)
+                raise
+            except Exception as exc:
+                self._broken = f"cannot write {self._path.name}: {_reason(exc)}"
+                raise StorageError(self._broken) from exc
+        self._last_flush = now
+        due = now - self._last_fsync >= self._fsync_interval_s
+        if durable or (durable is None and due):
             if self._durable:
-                os.fsync(self._lock_fd)
-        except StorageError as exc:
-            self._broken = str(exc)
-            raise
-        except Exception as exc:
-            self._broken = f"cannot write {self._path.name}: {_reason(exc)}"
-            raise StorageError(self._broken) from exc
-        self._last_flush = self._clock()
+                try:
+                    os.fsync(self._lock_fd)
+                except OSError as exc:
+                    self._broken = f"cannot write {self._path.name}: {_reason(exc)}"
+                    raise StorageError(self._broken) from exc
+            self._last_fsync = now
+        if self._full is None:
+            free = _free_bytes(self._path.parent)
+            if free is not None and free < self._stop_below:
+                self._full = _disk_full_message(self._path.parent, free, self._stop_below)
+                self._rows_at_full = self.n_samples
+                raise StorageError(self._full)
+
+    def _check_room_for_pending(self) -> None:
+        """Refuse (before writing anything) a flush whose new chunks would eat the reserve:
+        only a caller appending a huge block at once can meet this."""
+        chunk = layout.LIVE_CHUNK_ROWS
+        new_chunks = -(-(self._n_rows + self._pending_rows) // chunk) - (-(-self._n_rows // chunk))
+        needed = new_chunks * chunk * layout.ROW_DTYPE.itemsize
+        if needed <= RESERVE_BYTES // 2:
+            return
+        free = _free_bytes(self._path.parent)
+        if free is not None and free - needed < RESERVE_BYTES:
+            raise StorageError(
+                f"disk full: {self._pending_rows} rows need {needed / 1e6:.1f} MB, "
+                f"{free / 1e6:.1f} MB free in {self._path.parent}")
 
     # -- closing ----------------------------------------------------------------------------
 
     def close(self, status: str = "ok", reason: str = "", *, cycles: int | None = None) -> None:
         """Flush, write ``status``/``status_reason``/``end_time`` and close the file.
 
-        After a storage failure the status is still written when the file allows it; when
-        it does not, the file keeps its ``incomplete`` status for ``station recover``.
+        A run whose storage failed or filled the disk is stored ``failed`` whatever
+        ``status`` says, with the storage reason first and the caller's reason after it.
+        When the file cannot take even the status it keeps ``incomplete`` for
+        ``station recover``. A closed file is then compacted (when there is room).
         """
         if self._closed:
             return
         if status not in layout.STATUSES:
             raise ValueError(f"status must be one of {layout.STATUSES}, not {status!r}")
+        stored = False
         try:
             if self._broken is None:
                 try:
-                    self.flush()
-                except StorageError as exc:
-                    status, reason = "failed", reason or str(exc)
-            if self._broken is not None and not reason:
-                status, reason = "failed", self._broken
+                    self.flush(durable=True)
+                except StorageError:
+                    pass  # self._full or self._broken says why
+            problem = self._broken or self._full
+            if problem is not None:
+                status = "failed"
+                if problem not in reason:
+                    reason = f"{problem}; {reason}" if reason else problem
+            self._status, self._status_reason = status, reason
             try:
                 attrs = self._entry.attrs
                 attrs["status"] = status
@@ -302,15 +385,33 @@ class RunWriter:
                 self._h5.flush()
                 if self._durable:
                     os.fsync(self._lock_fd)
+                stored = True
             except Exception:  # noqa: BLE001 - the file stays incomplete for recover
-                pass
+                self._status, self._status_reason = "incomplete", IN_PROGRESS_REASON
         finally:
             self._closed = True
             try:
                 self._h5.close()
             except Exception:  # noqa: BLE001 - a full disk can fail the close too
-                pass
-            os.close(self._lock_fd)
+                stored = False
+            try:
+                if stored and self._compact:
+                    self._compact_file()
+            finally:
+                os.close(self._lock_fd)
+
+    def _compact_file(self) -> None:
+        """Replace the closed file by its compressed copy, if the copy cannot eat the reserve
+        (it is never larger than the live file). A failed copy leaves the live file as is."""
+        free = _free_bytes(self._path.parent)
+        if free is None or free - self._path.stat().st_size < self._stop_below:
+            return
+        from station.storage.compact import compact_in_place
+
+        try:
+            compact_in_place(self._path)
+        except Exception:  # noqa: BLE001 - the uncompressed file is complete and closed
+            pass
 
     def __enter__(self) -> "RunWriter":
         return self
@@ -336,9 +437,14 @@ class RunWriter:
             return
         rows = self._pending[0] if len(self._pending) == 1 else np.concatenate(self._pending)
         start, stop = self._n_rows, self._n_rows + len(rows)
+        # HDF5's low-level calls: the high-level slicing costs ~10x more per call, and a
+        # flush every 20 ms makes ten such writes 50 times a second.
+        memory = h5s.create_simple((len(rows),))
         for name, ds in self._data.items():
-            ds.resize((stop,))
-            ds[start:stop] = rows[name]
+            ds.id.set_extent((stop,))
+            space = ds.id.get_space()
+            space.select_hyperslab((start,), (len(rows),))
+            ds.id.write(memory, space, np.ascontiguousarray(rows[name]))
         self._n_rows = stop
         self._pending.clear()
         self._pending_rows = 0
@@ -411,7 +517,7 @@ def _build(h5: h5py.File, *, sample, batch, cut, operator, mechanism, rig, sprin
     for name, dtype, ds_name, units in layout.COLUMNS:
         ds = data.create_dataset(
             ds_name, shape=(0,), maxshape=(None,), dtype=dtype,
-            chunks=(layout.CHUNK_ROWS,), compression="gzip", compression_opts=4, shuffle=True,
+            chunks=(layout.LIVE_CHUNK_ROWS,),
         )
         if units:
             ds.attrs["units"] = units
@@ -433,18 +539,22 @@ def _link_unique(part: Path, folder: Path, stem: str) -> Path:
     raise StorageError(f"too many runs named {stem} in {folder}")
 
 
-def _check_free_space(folder: Path, min_free_bytes: int) -> None:
-    if min_free_bytes <= 0:
-        return
+def _free_bytes(folder: Path) -> int | None:
     try:
-        free = shutil.disk_usage(folder).free
+        return shutil.disk_usage(folder).free
     except OSError:
-        return
-    if free < min_free_bytes:
-        raise StorageError(
-            f"disk full: {free / 1e6:.1f} MB free in {folder} "
-            f"(the station stops below {min_free_bytes / 1e6:.1f} MB)"
-        )
+        return None
+
+
+def _disk_full_message(folder: Path, free: int, stop_below: int) -> str:
+    return (f"disk full: {free / 1e6:.2f} MB free in {folder} "
+            f"(the station stops below {stop_below / 1e6:.2f} MB)")
+
+
+def _check_free_space(folder: Path, min_free_bytes: int) -> None:
+    free = _free_bytes(folder)
+    if free is not None and free < min_free_bytes:
+        raise StorageError(_disk_full_message(folder, free, min_free_bytes))
 
 
 def _reason(exc: BaseException) -> str:

@@ -133,6 +133,8 @@ def test_full_disk_stops_the_run_with_a_reason_and_keeps_the_data(rig_factory, t
     import shutil
     import subprocess
 
+    from station.storage.writer import RESERVE_BYTES
+
     disk = tmp_path / "disk"
     disk.mkdir()
     if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)]).returncode:
@@ -141,8 +143,8 @@ def test_full_disk_stops_the_run_with_a_reason_and_keeps_the_data(rig_factory, t
         rig = rig_factory(SineBench())
         client = RigClient(open_transport(rig.path))
         client.identify()
-        # Pretend the disk is nearly full: the reserve is all but ~100 kB of the free space.
-        reserve = shutil.disk_usage(disk).free - 100_000
+        # Pretend the disk is nearly full: min_free and the writer's own reserve leave ~100 kB.
+        reserve = shutil.disk_usage(disk).free - 100_000 - RESERVE_BYTES
         with open(disk / "ballast", "wb") as fh:  # and make it really fill up meanwhile
             fh.write(b"\0" * 1024)
         acq = start_run(client, disk, sample="s", calibration=Calibration(), durable=False,

@@ -23,8 +23,12 @@ from station.storage import RunWriter
 block = rows(0, 1400)  # a triangle stroke of 200 samples: 7 presses and 7 releases
 block["direction"], block["stroke"], _ = segment(block["time_s"], block["disp_mm"])
 w = RunWriter.create({folder!r}, sample="victim", batch="b", flush_interval_s=0.05)
-w.append(block)
-w.flush()
+from station.errors import StorageError
+try:
+    w.append(block)
+    w.flush()
+except StorageError:
+    pass  # "disk full": every row is written all the same
 print(w.path, flush=True)
 time.sleep(60)
 """
@@ -66,11 +70,15 @@ from storage_rows import rows
 from station.storage import RunWriter
 rng = np.random.default_rng(1)
 w = RunWriter.create({folder!r}, sample="big", batch="b", flush_interval_s=0.05, min_free_bytes=0)
-block = rows(0, 30000)
+block = rows(0, 17000)  # uncompressed while live: ~0.75 MB of the 1 MiB disk
 for name in ("force_n", "disp_mm", "time_s"):
     block[name] = rng.normal(size=len(block))  # incompressible
-w.append(block)
-w.flush()
+from station.errors import StorageError
+try:
+    w.append(block)
+    w.flush()
+except StorageError:
+    pass  # "disk full": every row is written all the same
 print(w.path, flush=True)
 time.sleep(60)
 """
@@ -90,4 +98,4 @@ def test_recover_on_a_full_disk_fails_cleanly_and_keeps_the_original(small_disk)
     assert open(path, "rb").read() == before  # the original is untouched
     leftovers = [p.name for p in small_disk.rglob("*") if p.is_file() and p.name != os.path.basename(path)]
     assert leftovers == []  # no half-written copy left to fill the disk
-    assert len(load_run(path).data) == 30000
+    assert len(load_run(path).data) == 17000
