@@ -4,7 +4,8 @@ A live recording writes uncompressed chunks in place (see ``docs/storage.md``: a
 chunk cannot be rewritten in place, and rewriting it at every flush left ~20x the data in
 dead space). Once the file is closed, nothing appends any more, so the writer and
 ``station recover`` copy it into a fresh file whose columns are gzip + shuffle compressed in
-large chunks, and atomically replace the original.
+large chunks with a Fletcher-32 checksum each (so damaged data is detected, not read as
+numbers), and atomically replace the original.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ def copy_compact(src: h5py.File, dst: h5py.File) -> int:
             continue
         ds = packed.create_dataset(
             name, data=obj[:n], maxshape=(None,), chunks=(max(1, min(n, PACKED_CHUNK_ROWS)),),
-            compression="gzip", compression_opts=4, shuffle=True,
+            compression="gzip", compression_opts=4, shuffle=True, fletcher32=True,
         )
         for key, value in obj.attrs.items():
             ds.attrs[key] = value

@@ -7,7 +7,9 @@ read-only in SWMR mode, which is always possible (run ``station recover`` to fin
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,6 +21,7 @@ import pandas as pd
 
 from station.errors import RunFormatError, StorageError
 from station.storage import layout
+from station.storage.probe import check_readable
 
 _JSON_ATTRS = ("mechanism", "spring", "calibration", "firmware", "extra")
 
@@ -52,19 +55,25 @@ def open_run_file(path: str | Path) -> Iterator[h5py.File]:
     """Open a run file read-only, in SWMR mode if its writer never closed it.
 
     Yields the ``h5py.File`` (see :func:`is_open_for_write` to tell which case it was).
-    Raises :class:`RunFormatError` for a file that is not a station run.
+    Raises :class:`RunFormatError` for a file that is not a station run or is damaged
+    (named within ~2 s: see :mod:`station.storage.probe`).
     """
     path = Path(path)
     if not path.exists():
         raise StorageError(f"no such run file: {path}")
+    if not being_written(path):
+        check_readable(path)  # damage that makes HDF5 loop is found in a helper process
     h5 = _open_readonly(path)
     try:
         _check_schema(h5, path)
         yield h5
-    except (OSError, KeyError) as exc:
+    except _DAMAGE as exc:
         raise RunFormatError(f"{path.name} is damaged or incomplete: {_short(exc)}") from exc
     finally:
-        h5.close()
+        try:
+            h5.close()
+        except _DAMAGE:
+            pass  # a damaged file can fail its close too; the error above says what is wrong
 
 
 #: Ways to open a run read-only, tried in order: plain (a closed file); with HDF5's own
@@ -72,6 +81,10 @@ def open_run_file(path: str | Path) -> Iterator[h5py.File]:
 #: whose writer is running elsewhere or was killed).
 _OPEN_ATTEMPTS = ({"locking": False}, {}, {"swmr": True, "locking": False}, {"swmr": True})
 
+
+#: What h5py raises on reading a damaged file: bad checksums and addresses surface as
+#: OSError, RuntimeError ("Error iterating over attributes"), KeyError, ValueError...
+_DAMAGE = (OSError, RuntimeError, KeyError, ValueError, TypeError, IndexError, UnicodeError)
 
 #: A writer closing its file rewrites the end-of-file address just before the file reaches
 #: it; a reader arriving in between sees "truncated file" for a few milliseconds.
@@ -84,18 +97,40 @@ def _open_readonly(path: Path) -> h5py.File:
         try:
             return _open_once(path)
         except RunFormatError as exc:
-            if "truncated file" not in str(exc.__cause__) or attempt == _CLOSING_RETRIES:
+            if ("truncated file" not in str(exc.__cause__) or attempt == _CLOSING_RETRIES
+                    or not being_written(path)):
                 raise
             time.sleep(_CLOSING_WAIT_S)
     raise AssertionError("unreachable")  # pragma: no cover
 
 
+def being_written(path: str | Path) -> bool:
+    """True while a live writer holds its lock on the file (:class:`RunWriter` keeps a shared
+    ``flock`` until it has closed it; the kernel drops it when the writer dies). Only then
+    can a read fail because it raced an update: a file nobody writes that fails to read is
+    damaged, and is reported at once instead of retried."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+    finally:
+        os.close(fd)
+
+
 def _open_once(path: Path) -> h5py.File:
-    first: OSError | None = None
+    first: Exception | None = None
     for kwargs in _OPEN_ATTEMPTS:
         try:
             return h5py.File(path, "r", **kwargs)
-        except OSError as exc:
+        except _DAMAGE as exc:
             first = first or exc
             text = str(exc)
             if "open for write" not in text and "locking flag" not in text and "lock file" not in text:
@@ -109,7 +144,7 @@ def is_open_for_write(path: str | Path) -> bool:
     try:
         h5py.File(path, "r", locking=False).close()
         return False
-    except OSError as exc:
+    except _DAMAGE as exc:
         return "already open for write" in str(exc)
 
 
@@ -150,7 +185,8 @@ def load_run(path: str | Path) -> Run:
             return _load_once(path)
         except RunFormatError as exc:
             cause = str(exc.__cause__ or "")
-            if attempt == _CLOSING_RETRIES or not any(t in cause for t in _LIVE_RACE_TEXTS):
+            if (attempt == _CLOSING_RETRIES or not any(t in cause for t in _LIVE_RACE_TEXTS)
+                    or not being_written(path)):
                 raise
             time.sleep(_CLOSING_WAIT_S)
     raise AssertionError("unreachable")  # pragma: no cover

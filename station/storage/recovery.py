@@ -21,7 +21,7 @@ from station.errors import StationError, StorageError
 from station.storage import layout
 from station.storage.compact import copy_compact
 from station.storage.listing import run_files
-from station.storage.reader import is_open_for_write, open_run_file
+from station.storage.reader import is_open_for_write, load_run, open_run_file
 from station.storage.writer import utc_now_iso
 
 
@@ -47,8 +47,7 @@ def recover(folder: str | Path) -> list[RecoveredRun]:
             results.append(recover_file(path))
             continue
         try:
-            with open_run_file(path):
-                pass
+            load_run(path)  # every part read: damage anywhere is named, not called closed
         except StationError as exc:
             results.append(RecoveredRun(path, "unreadable", str(exc)))
     return [r for r in results if r is not None]
