@@ -2,8 +2,8 @@
 
 :class:`Acquisition` owns the read loop of one run. It reads blocks from a
 :class:`~station.acquire.client.RigClient`, turns them into rows (:class:`SampleProcessor`),
-appends them to the :class:`~station.storage.writer.RunWriter` (which flushes at least every
-0.25 s), and keeps a small thread-safe :class:`Snapshot` for displays. A display may skip
+appends them to the :class:`~station.storage.writer.RunWriter` (which hands them to the OS
+every 20 ms), and keeps a small thread-safe :class:`Snapshot` for displays. A display may skip
 snapshots; storage never skips a sample.
 
 It survives a disconnect: the client reconnects to the same port, streaming resumes in the
