@@ -1,7 +1,7 @@
 import importlib
 import sys
 
-NAMES = ("estimator", "decode", "compare", "report", "rig", "demo", "firmware")
+NAMES = ("estimator", "decode", "compare", "report", "rig", "demo", "firmware", "storage")
 
 
 def main(argv: list[str]) -> int:
