@@ -1,8 +1,11 @@
 """Benchmark: median time per estimated FD curve (100-vertex profile, 51 and 1001 samples).
 
 ``python -m station.bench estimator [--repeat N] [--mode sandbox|exact|both]`` prints the
-median and the spread. Targets on the 2-core lab machine: <= 5 ms at 51 samples and
-<= 50 ms at 1001 samples (the published sandbox: about 640 ms per 51-sample curve in Node).
+median and the spread. Targets on the 2-core lab machine: <= 1 ms at 51 samples and
+<= 10 ms at 1001 samples per side (the published sandbox: about 640 ms per 51-sample curve in
+Node). ``--cli`` measures through the command line instead: per curve = (time for
+``station estimate`` over 201 profiles - time for 1) / 200, 100-vertex wave profiles of
+slightly different amplitudes, sandbox mode, fabrication checks included.
 """
 
 from __future__ import annotations
@@ -33,6 +36,36 @@ def _time(fn, repeat: int) -> list[float]:
     return out
 
 
+def _cli(repeat: int) -> int:
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    from station.model.profile import save_profile
+
+    with tempfile.TemporaryDirectory(prefix="station-bench-") as tmp:
+        files = []
+        for i in range(201):
+            prof = hundred_vertex_profile(0.4 + 0.001 * i)
+            files.append(str(save_profile(prof, Path(tmp) / f"wave_{i:03d}.json")))
+        print(f"station estimate through the CLI: 100-vertex wave profiles, sandbox mode, json output, {repeat} repeats")
+        for step, n in ((0.2, 51), (0.01, 1001)):
+            med = {}
+            for count in (1, 201):
+                cmd = [sys.executable, "-m", "station", "estimate", "--mode", "sandbox", "--step", str(step),
+                       "--format", "json", *files[:count]]
+                times = []
+                for _ in range(repeat):
+                    t0 = time.perf_counter()
+                    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+                    times.append(time.perf_counter() - t0)
+                med[count] = statistics.median(times)
+            per = (med[201] - med[1]) / 200 * 1e3
+            print(f"  {n:>5} samples: 1 profile {med[1]:.2f} s, 201 profiles {med[201]:.2f} s -> {per:.2f} ms per curve")
+    return 0
+
+
 def main(argv: list[str]) -> int:
     from station.model.estimator import estimate
     from station.model.mechanism import Mechanism
@@ -40,7 +73,10 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m station.bench estimator")
     parser.add_argument("--repeat", type=int, default=21)
     parser.add_argument("--mode", choices=("sandbox", "exact", "both"), default="both")
+    parser.add_argument("--cli", action="store_true", help="time `station estimate` over 201 profiles vs 1")
     args = parser.parse_args(argv)
+    if args.cli:
+        return _cli(max(1, args.repeat // 7))
 
     prof = hundred_vertex_profile()
     modes = ("sandbox", "exact") if args.mode == "both" else (args.mode,)

@@ -50,19 +50,34 @@ def _thin_ranges(left: tuple, right: tuple | None, min_wall_mm: float) -> tuple[
     body = _body(left, right)
     r = min_wall_mm / 2
     opened = body.buffer(-r, quad_segs=16).buffer(r, quad_segs=16)
+    if not opened.is_empty:
+        # A removed piece's outline is made of the body's own vertices and of points on the
+        # opened shape's edge (distance ~0), so its depth is that of its deepest body vertex:
+        # when no body vertex lies SLIVER_MM / 2 from the opened shape, no piece is reported
+        # and the (costly) difference is not needed.
+        vertices = shapely.points(shapely.get_coordinates(body))
+        if float(np.max(shapely.distance(opened, vertices))) < SLIVER_MM / 2:
+            return ()
     thin = body.difference(opened.buffer(1e-9))
-    pieces = getattr(thin, "geoms", [thin])
+    # All pieces at once (shapely's array functions): one GEOS call per step, not per piece.
+    pieces = shapely.get_parts(thin)
+    pieces = pieces[~shapely.is_empty(pieces)]
+    pieces = pieces[shapely.area(pieces) >= 1e-4]
+    if not len(pieces):
+        return ()
+    coords, which = shapely.get_coordinates(shapely.get_exterior_ring(pieces), return_index=True)
+    if opened.is_empty:
+        depth = np.full(len(pieces), np.inf)
+    else:
+        dist = shapely.distance(opened, shapely.points(coords))
+        depth = np.full(len(pieces), -np.inf)
+        np.maximum.at(depth, which, dist)
     out = []
-    for piece in pieces:  # a handful of pieces per profile, once per profile
-        if piece.is_empty or piece.area < 1e-4:
-            continue
-        coords = np.asarray(piece.exterior.coords)
-        depth = float(np.max(shapely.distance(opened, shapely.points(coords)))) if not opened.is_empty else np.inf
-        if depth < SLIVER_MM / 2:
+    for (x0, s0, x1, s1), deep in zip(shapely.bounds(pieces), depth >= SLIVER_MM / 2):
+        if not deep:
             continue  # the rounding sliver of a sharp but cuttable corner
-        x0, s0, x1, s1 = piece.bounds
         side = "right" if right is not None and (x0 + x1) / 2 > 0 else "left"
-        out.append((side, round(s0, 2), round(s1, 2)))
+        out.append((side, round(float(s0), 2), round(float(s1), 2)))
     return tuple(sorted(out))
 
 
