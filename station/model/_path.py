@@ -141,8 +141,47 @@ class CubicPath:
             object.__setattr__(self, "_lin_cache", cached)
         return cached
 
+    def _interp_nodes(self) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+        """(node u, u at s_last by the last segment's formula, curved s edges, curved k), cached."""
+        cached = getattr(self, "_interp_cache", None)
+        if cached is None:
+            s0, u0, slope, _ = self._linear()
+            node_u = np.append(self.p0[:, 0], self.p1[-1, 0])
+            last = self.n_segments - 1
+            u_end = float(u0[last] + (self.node_s[-1] - s0[last]) * slope[last])
+            curved = np.flatnonzero(~self.straight)
+            edges = np.empty(2 * len(curved))
+            edges[0::2] = self.node_s[curved]
+            edges[1::2] = self.node_s[curved + 1]
+            if len(curved) and curved[-1] == last:
+                edges[-1] = np.inf  # s_last itself belongs to the last segment
+            cached = (node_u, u_end, edges, curved)
+            object.__setattr__(self, "_interp_cache", cached)
+        return cached
+
     def _u_inside(self, s: np.ndarray) -> np.ndarray:
-        """u of the path at ``s`` within [s_first, s_last] (monotone paths)."""
+        """u of the path at ``s`` within [s_first, s_last] (monotone paths).
+
+        Segment k holds node_s[k] <= s < node_s[k + 1] (the last one also s_last). Straight
+        segments interpolate linearly (``np.interp`` computes the same expression as
+        u0 + (s - s0) * slope, in C); cubic ones solve s(t) = s.
+        """
+        node_u, u_end, edges, curved = self._interp_nodes()
+        u = np.interp(s, self.node_s, node_u)
+        at_end = s >= self.node_s[-1]
+        if np.any(at_end):
+            u = np.where(at_end, u_end, u)
+        if len(curved):
+            j = np.searchsorted(edges, s, side="right")
+            on = (j & 1).astype(bool)
+            if np.any(on):
+                kc = curved[(j[on] - 1) >> 1]
+                sc = s[on]
+                u[on] = self._u_cubic(kc, _solve_monotone_s(self, kc, sc))
+        return u
+
+    def _u_inside_reference(self, s: np.ndarray) -> np.ndarray:
+        """The plain formula of :meth:`_u_inside` (kept for the tests of its equality)."""
         s0, u0, slope, any_curved = self._linear()
         k = np.searchsorted(self.node_s, s, side="right") - 1
         np.maximum(k, 0, out=k)

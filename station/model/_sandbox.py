@@ -22,7 +22,7 @@ SCAN_AFTER_LEVEL = 10
 MAX_LEVELS = 48
 
 CONTACT, NO_CONTACT, EXCEED = 0, 1, 2
-#: Up to this many displacements the pruned search keeps its bounds dense.
+#: Up to this many displacements the search evaluates bigger blocks in fewer NumPy calls.
 DENSE_ROWS = 256
 
 
@@ -58,166 +58,181 @@ def contact_on_path(arm: Arm, path: CubicPath, d_mm: np.ndarray) -> Contact:
     """The sandbox's contact search on a (rounded) path, for all displacements at once."""
     lip = 1.0 + path.slope_bound
     if path.monotone and lip < 50.0:
-        return _search(arm, path, d_mm, _PrunedGaps(arm, path, d_mm, lip))
+        return _search_bracketed(arm, path, d_mm, lip)
     return _search(arm, path, d_mm, None)
 
 
-class _PrunedGaps:
-    """Region tests that skip points provably outside, from earlier clearances (Lipschitz).
+def _search_bracketed(arm: Arm, path: CubicPath, d_mm: np.ndarray, lip: float) -> Contact:
+    """The sandbox's search on a monotone path, every displacement at once, level by level.
 
-    ``path.gap`` changes by at most ``lip`` times a point's displacement, and rotating a tip
-    sample at radius r by dtheta moves it at most r * dtheta. A tested sample whose last
-    computed clearance exceeds that bound for every angle left in its bracket can never be
-    inside again and is dropped; only the remaining ("alive") pairs are evaluated, so the
-    answers are exactly those of the full test.
+    The same tests at the same angles as :func:`_search` (so the same answers), but each
+    displacement keeps only the tested samples that can still be inside somewhere in its
+    bracket: a sample's clearance ``path.gap`` changes by at most ``rate`` per degree, so with
+    its clearances a and b at the bracket's ends it stays above (a + b - rate * width) / 2.
+    Every level evaluates a (displacements x candidates) block; the blocks shrink fast.
     """
+    n_d = len(d_mm)
+    samples = arm.tip_samples()
+    t_idx = tested_indices(len(samples))
+    tested = samples[t_idx]
+    pu, ps = arm.pivot
+    amax = arm.max_angle_deg
+    lip = lip * (1 + 1e-9)
+    n_t = len(tested)
+    # Column n_t is a sentinel far outside the region (a dropped candidate's place).
+    du_t = np.append(tested[:, 0] - pu, 1e6)
+    ds_t = np.append(tested[:, 1] - ps, 0.0)
+    rate_t = np.append(lip * np.hypot(tested[:, 0] - pu, tested[:, 1] - ps) * (np.pi / 180), 0.0)
 
-    def __init__(self, arm: Arm, path: CubicPath, d_mm: np.ndarray, lip: float) -> None:
-        self.path = path
-        self.pivot = arm.pivot
-        self.d = d_mm
-        self.lip = lip * (1 + 1e-9)
-        self.samples = arm.tip_samples()
-        self.tested_idx = tested_indices(len(self.samples))
-        self.tested = self.samples[self.tested_idx]
-        # Clearance lost per degree of rotation, per tested sample (mm/deg).
-        self.rate = self.lip * np.hypot(*(self.tested - np.asarray(arm.pivot)).T) * (np.pi / 180)
-        n = len(d_mm)
-        # The two latest clearances of every (displacement, tested sample) and their angles.
-        self.g = np.full((n, len(self.tested)), -np.inf)  # unknown: must be evaluated
-        self.th = np.zeros((n, len(self.tested)))
-        self.g2 = np.full((n, len(self.tested)), -np.inf)
-        self.th2 = np.zeros((n, len(self.tested)))
-        self.alive: tuple[np.ndarray, np.ndarray] | None = None
-        seg = np.hypot(*np.diff(arm.tip, axis=0).T).sum()
-        self.spacing = seg / (len(self.samples) - 1)
-
-    def _gap_pairs(self, di: np.ndarray, pts: np.ndarray, theta_deg: np.ndarray) -> np.ndarray:
-        th = np.deg2rad(theta_deg)
+    def gaps(theta_deg: np.ndarray, d: np.ndarray, cand: np.ndarray) -> np.ndarray:
+        """Clearances of candidate samples ``cand`` (R, K) at angles (R, M): (R, M, K)."""
+        th = np.deg2rad(theta_deg)[:, :, None]
         c, s = np.cos(th), np.sin(th)
-        pu, ps = self.pivot
-        du = pts[:, 0] - pu
-        ds = pts[:, 1] - ps
-        return self.path.gap(pu + du * c - ds * s, ps + du * s + ds * c + self.d[di])
+        du = du_t[cand][:, None, :]
+        ds = ds_t[cand][:, None, :]
+        return path.gap(pu + du * c - ds * s, ps + du * s + ds * c + d[:, None, None])
 
-    def _store(self, r: np.ndarray, c: np.ndarray, g: np.ndarray, theta: np.ndarray) -> None:
-        self.g2[r, c] = self.g[r, c]
-        self.th2[r, c] = self.th[r, c]
-        self.g[r, c] = g
-        self.th[r, c] = theta
+    every = np.broadcast_to(np.arange(n_t), (n_d, n_t))
+    g0 = gaps(np.broadcast_to([0.0, amax / 2, amax], (n_d, 3)), d_mm, every)
+    in_s, in_m, in_e = (g0 <= ON_PATH_MM).any(axis=2).T
+    first = in_s & ~in_m
+    second = ~first & in_m & ~in_e
+    status = np.select([in_s & in_m & in_e, first | second], [EXCEED, CONTACT], NO_CONTACT)
+    angle = np.zeros(n_d)
+    point = np.full((n_d, 2), np.nan)
+    tangent = np.full((n_d, 2), np.nan)
 
-    def any_inside_rows(self, rows_mask: np.ndarray, theta_deg: float) -> np.ndarray:
-        """All tested samples of the displacements in ``rows_mask`` at one angle (no pruning)."""
-        rows = np.flatnonzero(rows_mask)
-        q = rotate(self.tested[None, :, :], self.pivot, np.deg2rad(theta_deg))
-        g = self.path.gap(np.broadcast_to(q[..., 0], (len(rows), len(self.tested))), q[..., 1] + self.d[rows, None])
-        r = np.repeat(rows, len(self.tested))
-        c = np.tile(np.arange(len(self.tested)), len(rows))
-        self._store(r, c, g.ravel(), np.full(r.shape, float(theta_deg)))
-        out = np.zeros(len(self.d), dtype=bool)
-        out[rows] = (g <= ON_PATH_MM).any(axis=1)
-        return out
-
-    def _lower_bound(self, rows, cols, theta) -> np.ndarray:
-        """A lower bound of the clearance at ``theta`` from the two stored clearances."""
-        rate = self.rate[cols]
-        return np.maximum(
-            self.g[rows, cols] - rate * np.abs(theta - self.th[rows, cols]),
-            self.g2[rows, cols] - rate * np.abs(theta - self.th2[rows, cols]),
-        )
-
-    def any_inside(self, active: np.ndarray, mid: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """For every displacement (only ``active`` ones matter) at angle ``mid``."""
-        if len(self.d) <= DENSE_ROWS:
-            # Few displacements: dense bounds cost fewer NumPy calls than pair lists.
-            rows_a = np.flatnonzero(active)
-            m = mid[rows_a][:, None]
-            bound = np.maximum(
-                self.g[rows_a] - self.rate * np.abs(m - self.th[rows_a]),
-                self.g2[rows_a] - self.rate * np.abs(m - self.th2[rows_a]),
-            )
-            r_loc, c = np.nonzero(bound <= ON_PATH_MM)
-            r = rows_a[r_loc]
-            g = self._gap_pairs(r, self.tested[c], mid[r])
-            self._store(r, c, g, mid[r])
-            return np.bincount(r, weights=(g <= ON_PATH_MM), minlength=len(self.d)) > 0
-        if self.alive is None:
-            rows, cols = np.nonzero(np.broadcast_to(active[:, None], self.g.shape))
-        else:
-            rows, cols = self.alive
-            keep = active[rows]
-            rows, cols = rows[keep], cols[keep]
-        # Drop pairs that cannot be inside anywhere in their bracket [lo, hi]: each stored
-        # clearance bounds the whole bracket by its value at the farther end.
-        rate = self.rate[cols]
-        lo_r, hi_r = lo[rows], hi[rows]
-        th1, th2 = self.th[rows, cols], self.th2[rows, cols]
-        b1 = self.g[rows, cols] - rate * np.maximum(np.abs(lo_r - th1), np.abs(hi_r - th1))
-        b2 = self.g2[rows, cols] - rate * np.maximum(np.abs(lo_r - th2), np.abs(hi_r - th2))
-        never = np.maximum(b1, b2) > ON_PATH_MM
-        rows, cols = rows[~never], cols[~never]
-        self.alive = (rows, cols)
-        need = self._lower_bound(rows, cols, mid[rows]) <= ON_PATH_MM
-        r, c = rows[need], cols[need]
-        g = self._gap_pairs(r, self.tested[c], mid[r])
-        self._store(r, c, g, mid[r])
-        return np.bincount(r, weights=(g <= ON_PATH_MM), minlength=len(self.d)) > 0
-
-    def scan_candidates(self, idx: np.ndarray, theta_deg: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-        """(row in ``idx``, sample index) pairs that may lie within ``tol`` of the path."""
-        n_t = len(self.samples)
-        k = len(idx)
-        # Lower bounds of |gap| at the scan angle for the tested samples: exact for the alive
-        # pairs, from the stored clearance (which is then positive) for the dropped ones.
-        rr = np.repeat(idx, len(self.tested))
-        cc = np.tile(np.arange(len(self.tested)), k)
-        lb_t = self._lower_bound(rr, cc, np.repeat(theta_deg, len(self.tested))).reshape(k, -1)
-        alive = np.zeros(self.g.shape, dtype=bool)
-        if self.alive is not None:
-            alive[self.alive] = True
-        alive = alive[idx] | ~np.isfinite(lb_t)
-        r, c = np.nonzero(alive)
-        exact = np.full((k, len(self.tested)), np.nan)
-        exact[r, c] = self._gap_pairs(idx[r], self.tested[c], theta_deg[r])
-        absg = np.where(alive, np.abs(exact), np.maximum(lb_t, 0.0))
-        i = np.arange(n_t)
-        right = np.clip(np.searchsorted(self.tested_idx, i, side="left"), 0, len(self.tested_idx) - 1)
-        left = np.clip(np.searchsorted(self.tested_idx, i, side="right") - 1, 0, len(self.tested_idx) - 1)
-        step = self.lip * self.spacing
-        lb = np.maximum(
-            absg[:, left] - step * np.abs(i - self.tested_idx[left]),
-            absg[:, right] - step * np.abs(self.tested_idx[right] - i),
-        )
-        reach = self.lip * tol * (1 + 1e-9) + 1e-12
-        rows, cols = np.nonzero(lb <= reach)
-        g = np.full(len(rows), np.nan)
-        is_tested = np.isin(cols, self.tested_idx)
-        pos = np.searchsorted(self.tested_idx, cols[is_tested])
-        g[is_tested] = exact[rows[is_tested], pos]
-        todo = ~np.isfinite(g)
-        g[todo] = self._gap_pairs(idx[rows[todo]], self.samples[cols[todo]], theta_deg[rows[todo]])
-        keep = np.abs(g) <= reach
-        return rows[keep], cols[keep]
+    rows = np.flatnonzero(status == CONTACT)  # the displacements still searching
+    lo = np.where(second[rows], amax / 2, 0.0)
+    hi = np.where(first[rows], amax / 2, amax)
+    d = d_mm[rows]
+    g_lo = np.where(second[rows, None], g0[rows, 1], g0[rows, 0])
+    g_hi = np.where(first[rows, None], g0[rows, 1], g0[rows, 2])
+    cand = np.array(every[: len(rows)])
+    # Levels per block: few displacements pay per NumPy call, many per evaluated sample.
+    schedule = [2, 3, 3, 3] if n_d <= DENSE_ROWS else [1] * (SCAN_AFTER_LEVEL + 1)
+    level = 0
+    while rows.size:
+        if level > SCAN_AFTER_LEVEL:
+            found, p, t = _scan_at(path, samples, t_idx, lip, (pu, ps), hi, d)
+            hit = rows[found]
+            angle[hit] = lo[found]
+            point[hit] = p[found]
+            tangent[hit] = t[found]
+            keep = ~found
+            rows, lo, hi, d = rows[keep], lo[keep], hi[keep], d[keep]
+            cand, g_lo, g_hi = cand[keep], g_lo[keep], g_hi[keep]
+            if not rows.size:
+                break
+        if level + 1 >= MAX_LEVELS:
+            # Never within tolerance (a pathological profile): the bracket's penetrating end
+            # and the nearest of all samples.
+            angle[rows] = lo
+            r = np.repeat(np.arange(len(rows)), len(samples))
+            c = np.tile(np.arange(len(samples)), len(rows))
+            _, p, t = _scan(path, samples, (pu, ps), hi, d, r, c, tol=np.inf)
+            point[rows], tangent[rows] = p, t
+            break
+        k = schedule.pop(0) if schedule else 1
+        level += k
+        # Drop the candidates that cannot be inside anywhere in the bracket; shrink the block.
+        dead = 0.5 * (g_lo + g_hi - rate_t[cand] * (hi - lo)[:, None]) > ON_PATH_MM
+        width = int(cand.shape[1] - dead.sum(axis=1).min())
+        if width < cand.shape[1]:
+            order = np.argsort(dead, axis=1, kind="stable")[:, : max(width, 1)]
+            ar = np.arange(len(rows))[:, None]
+            cand, g_lo, g_hi, dead = cand[ar, order], g_lo[ar, order], g_hi[ar, order], dead[ar, order]
+        if dead.any():
+            cand = np.where(dead, n_t, cand)
+            g_lo = np.where(dead, np.inf, g_lo)
+            g_hi = np.where(dead, np.inf, g_hi)
+        # All the block's bisection angles at once: the grid lo + (hi - lo) m / 2^k (exact
+        # dyadic numbers, equal to the halvings), then the halvings walked on the grid.
+        n = 1 << k
+        frac = np.arange(1, n) / n
+        grid = lo[:, None] + (hi - lo)[:, None] * frac
+        g = gaps(grid, d, cand)  # (R, n - 1, K)
+        inside = (g <= ON_PATH_MM).any(axis=2)
+        a = np.zeros(len(rows), dtype=np.intp)
+        b = np.full(len(rows), n, dtype=np.intp)
+        ar = np.arange(len(rows))
+        for _ in range(k):
+            c = (a + b) >> 1
+            f = inside[ar, c - 1]
+            a = np.where(f, c, a)
+            b = np.where(f, b, c)
+        ga = g[ar, np.maximum(a - 1, 0)]
+        gb = g[ar, np.minimum(b - 1, n - 2)]
+        g_lo = np.where((a > 0)[:, None], ga, g_lo)
+        g_hi = np.where((b < n)[:, None], gb, g_hi)
+        new_lo = np.where(a > 0, grid[ar, np.maximum(a - 1, 0)], lo)
+        hi = np.where(b < n, grid[ar, np.minimum(b - 1, n - 2)], hi)
+        lo = new_lo
+    return Contact(status=status, angle_deg=np.where(status == CONTACT, angle, 0.0), point=point, tangent=tangent)
 
 
-def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: "_PrunedGaps | None") -> Contact:
+def _scan_at(path: CubicPath, samples: np.ndarray, t_idx: np.ndarray, lip: float, pivot, theta_deg: np.ndarray, d: np.ndarray):
+    """The sandbox's contact scan of all tip samples at ``theta_deg`` (one angle per row).
+
+    Only the samples that can lie within the tolerance of the path are scanned: ``path.gap``
+    is within ``lip`` times the distance to the path, and neighbouring samples are
+    ``spacing`` apart, so bounds from the tested samples' clearances rule out the rest.
+    """
+    pu, ps = pivot
+    th = np.deg2rad(theta_deg)[:, None]
+    c, s = np.cos(th), np.sin(th)
+    if len(d) <= DENSE_ROWS:
+        # Few displacements: all samples in one evaluation cost fewer NumPy calls than bounds.
+        du = samples[:, 0] - pu
+        ds = samples[:, 1] - ps
+        g = path.gap(pu + du * c - ds * s, ps + du * s + ds * c + d[:, None])
+        reach = lip * CONTACT_TOLERANCE_MM * (1 + 1e-9) + 1e-12
+        rows, cols = np.nonzero(np.abs(g) <= reach)
+        return _scan(path, samples, pivot, theta_deg, d, rows, cols)
+    tested = samples[t_idx]
+    du = tested[:, 0] - pu
+    ds = tested[:, 1] - ps
+    exact = path.gap(pu + du * c - ds * s, ps + du * s + ds * c + d[:, None])
+    absg = np.abs(exact)
+    n_s = len(samples)
+    i = np.arange(n_s)
+    right = np.clip(np.searchsorted(t_idx, i, side="left"), 0, len(t_idx) - 1)
+    left = np.clip(np.searchsorted(t_idx, i, side="right") - 1, 0, len(t_idx) - 1)
+    step = lip * float(np.hypot(*np.diff(samples, axis=0).T).max()) * (1 + 1e-9)
+    lb = np.maximum(
+        absg[:, left] - step * np.abs(i - t_idx[left]),
+        absg[:, right] - step * np.abs(t_idx[right] - i),
+    )
+    reach = lip * CONTACT_TOLERANCE_MM * (1 + 1e-9) + 1e-12
+    rows, cols = np.nonzero(lb <= reach)
+    g = np.full(len(rows), np.nan)
+    pos = np.searchsorted(t_idx, cols)
+    is_tested = (pos < len(t_idx)) & (t_idx[np.minimum(pos, len(t_idx) - 1)] == cols)
+    g[is_tested] = exact[rows[is_tested], pos[is_tested]]
+    todo = ~is_tested
+    if todo.any():
+        pts = samples[cols[todo]]
+        r = rows[todo]
+        cu, su = c[r, 0], s[r, 0]
+        pdu = pts[:, 0] - pu
+        pds = pts[:, 1] - ps
+        g[todo] = path.gap(pu + pdu * cu - pds * su, ps + pdu * su + pds * cu + d[r])
+    keep = np.abs(g) <= reach
+    return _scan(path, samples, pivot, theta_deg, d, rows[keep], cols[keep])
+
+
+def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: None = None) -> Contact:
+    """The sandbox's search, every test on all 64 tested samples (any path; the reference of
+    :func:`_search_bracketed`, which the tests compare it with)."""
     n_d = len(d_mm)
     samples = arm.tip_samples()
     tested = samples[tested_indices(len(samples))]
     pivot = arm.pivot
     amax = arm.max_angle_deg
 
-    if pruned is not None:
-        # Only the tests that decide the branch: E matters only where M is inside, S where M
-        # is outside or E inside (the other values cannot change the outcome).
-        every = np.ones(n_d, dtype=bool)
-        in_m = pruned.any_inside_rows(every, amax / 2)
-        in_e = pruned.any_inside_rows(in_m, amax)
-        in_s = pruned.any_inside_rows(~in_m | in_e, 0.0)
-    else:
-        in_s = _any_inside(path, tested, pivot, np.zeros(n_d), d_mm)
-        in_e = _any_inside(path, tested, pivot, np.full(n_d, amax), d_mm)
-        in_m = _any_inside(path, tested, pivot, np.full(n_d, amax / 2), d_mm)
+    in_s = _any_inside(path, tested, pivot, np.zeros(n_d), d_mm)
+    in_e = _any_inside(path, tested, pivot, np.full(n_d, amax), d_mm)
+    in_m = _any_inside(path, tested, pivot, np.full(n_d, amax / 2), d_mm)
     first = in_s & ~in_m
     second = ~first & in_m & ~in_e
     # Neither half brackets the transition (e.g. outside at 0 but inside at 10 deg): the
@@ -235,11 +250,8 @@ def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: "_PrunedGaps | 
         if level > SCAN_AFTER_LEVEL:
             idx = np.flatnonzero(active)
             if idx.size:
-                if pruned is not None:
-                    rows, cols = pruned.scan_candidates(idx, hi[idx], CONTACT_TOLERANCE_MM)
-                else:
-                    rows = np.repeat(np.arange(len(idx)), len(samples))
-                    cols = np.tile(np.arange(len(samples)), len(idx))
+                rows = np.repeat(np.arange(len(idx)), len(samples))
+                cols = np.tile(np.arange(len(samples)), len(idx))
                 found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx], rows, cols)
                 hit = idx[found]
                 angle[hit] = lo[hit]
@@ -259,13 +271,8 @@ def _search(arm: Arm, path: CubicPath, d_mm: np.ndarray, pruned: "_PrunedGaps | 
             found, p, t = _scan(path, samples, pivot, hi[idx], d_mm[idx], rows, cols, tol=np.inf)
             point[idx], tangent[idx] = p, t
             break
-        if pruned is not None:
-            mid = 0.5 * (lo + hi)
-            inside = pruned.any_inside(active, mid, lo, hi)[idx]
-            m = mid[idx]
-        else:
-            m = 0.5 * (lo[idx] + hi[idx])
-            inside = _any_inside(path, tested, pivot, m, d_mm[idx])
+        m = 0.5 * (lo[idx] + hi[idx])
+        inside = _any_inside(path, tested, pivot, m, d_mm[idx])
         lo[idx] = np.where(inside, m, lo[idx])
         hi[idx] = np.where(inside, hi[idx], m)
     return Contact(status=status, angle_deg=np.where(status == CONTACT, angle, 0.0), point=point, tangent=tangent)
