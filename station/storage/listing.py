@@ -61,6 +61,18 @@ def read_info(path: Path) -> RunInfo:
                        n_samples=0, start_time="", error=str(exc))
 
 
-def list_runs(folder: str | Path) -> list[RunInfo]:
-    """Runs under ``folder`` (recursive), oldest first."""
-    return sorted((read_info(p) for p in run_files(folder)), key=lambda r: (r.start_time, str(r.path)))
+def list_runs(folder: str | Path, *, use_index: bool = True) -> list[RunInfo]:
+    """Runs under ``folder`` (recursive), oldest first.
+
+    Files unchanged since the last listing come from the folder's summary index
+    (:mod:`station.storage.index`); the others are read and the index updated.
+    """
+    root = Path(folder)
+    paths = run_files(root)
+    if use_index and root.is_dir():
+        from station.storage.index import indexed_infos
+
+        infos = indexed_infos(root, paths, read_info, RunInfo)
+    else:
+        infos = [read_info(p) for p in paths]
+    return sorted(infos, key=lambda r: (r.start_time, str(r.path)))
