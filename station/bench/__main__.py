@@ -1,7 +1,7 @@
 import importlib
 import sys
 
-NAMES = ("estimator", "decode", "compare", "report", "rig", "demo")
+NAMES = ("estimator", "runs", "decode", "compare", "report", "rig", "demo")
 
 
 def main(argv: list[str]) -> int:

@@ -36,6 +36,13 @@ def _time(fn, repeat: int) -> list[float]:
     return out
 
 
+def _child_cpu_s() -> float:
+    import resource
+
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
 def _cli(repeat: int) -> int:
     import subprocess
     import sys
@@ -51,18 +58,22 @@ def _cli(repeat: int) -> int:
             files.append(str(save_profile(prof, Path(tmp) / f"wave_{i:03d}.json")))
         print(f"station estimate through the CLI: 100-vertex wave profiles, sandbox mode, json output, {repeat} repeats")
         for step, n in ((0.2, 51), (0.01, 1001)):
-            med = {}
+            wall: dict[int, float] = {}
+            cpu: dict[int, float] = {}
             for count in (1, 201):
                 cmd = [sys.executable, "-m", "station", "estimate", "--mode", "sandbox", "--step", str(step),
                        "--format", "json", *files[:count]]
-                times = []
+                times, cpus = [], []
                 for _ in range(repeat):
-                    t0 = time.perf_counter()
+                    t0, c0 = time.perf_counter(), _child_cpu_s()
                     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
                     times.append(time.perf_counter() - t0)
-                med[count] = statistics.median(times)
-            per = (med[201] - med[1]) / 200 * 1e3
-            print(f"  {n:>5} samples: 1 profile {med[1]:.2f} s, 201 profiles {med[201]:.2f} s -> {per:.2f} ms per curve")
+                    cpus.append(_child_cpu_s() - c0)
+                wall[count], cpu[count] = statistics.median(times), statistics.median(cpus)
+            per = (wall[201] - wall[1]) / 200 * 1e3
+            per_cpu = (cpu[201] - cpu[1]) / 200 * 1e3
+            print(f"  {n:>5} samples: 1 profile {wall[1]:.2f} s, 201 profiles {wall[201]:.2f} s -> {per:.2f} ms per curve"
+                  f" (CPU time: {per_cpu:.2f} ms per curve)")
     return 0
 
 
@@ -76,7 +87,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--cli", action="store_true", help="time `station estimate` over 201 profiles vs 1")
     args = parser.parse_args(argv)
     if args.cli:
-        return _cli(max(1, args.repeat // 7))
+        return _cli(max(1, args.repeat // 7))  # 3 by default: 201 curves per run already
 
     prof = hundred_vertex_profile()
     modes = ("sandbox", "exact") if args.mode == "both" else (args.mode,)
@@ -89,7 +100,7 @@ def main(argv: list[str]) -> int:
                 rep = args.repeat if n == 51 else max(5, args.repeat // 3)
                 times = _time(lambda: estimate(mech, mode=mode, step_mm=step, fabrication_checks=False), rep)
                 med = statistics.median(times) * 1e3
-                target = 5.0 if n == 51 else 50.0
+                target = 1.0 if n == 51 else 10.0
                 flag = "ok" if med <= target * (2 if double else 1) else "SLOW"
                 print(
                     f"  {label:<30} {mode:<7} {n:>5} samples: median {med:7.2f} ms "

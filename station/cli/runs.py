@@ -15,10 +15,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from station.acquire.config import StationConfig
     from station.storage.listing import list_runs
 
-    folder = Path(args.dir or StationConfig.load().runs_dir)
+    if args.dir:
+        folder = Path(args.dir)
+    else:
+        from station.acquire.config import StationConfig
+
+        folder = Path(StationConfig.load().runs_dir)
     if not folder.exists():
         raise UsageError(f"no such folder: {folder}")
     infos = list_runs(folder)

@@ -7,7 +7,6 @@ from pathlib import Path
 
 from station.errors import StationError
 from station.storage import layout
-from station.storage.reader import open_run_file
 
 
 @dataclass(frozen=True)
@@ -42,6 +41,8 @@ def run_files(folder: str | Path) -> list[Path]:
 
 def read_info(path: Path) -> RunInfo:
     """The :class:`RunInfo` of one file (status ``unreadable`` if it is not a run)."""
+    from station.storage.reader import open_run_file  # h5py and pandas: only when a file is read
+
     try:
         with open_run_file(path) as h5:
             attrs = h5[layout.ENTRY].attrs
