@@ -48,9 +48,15 @@ class RunsScreen(StationScreen):
         table.focus()
         self.action_reload()
 
+    def on_screen_suspend(self) -> None:
+        self._left = True
+
     def on_screen_resume(self) -> None:
         super().on_screen_resume()
-        if self.is_mounted:
+        # Coming back: list again (runs may have been recorded meanwhile). The first resumes
+        # follow the mount, which has just listed.
+        if self.is_mounted and getattr(self, "_left", False):
+            self._left = False
             self.action_reload()
 
     @work(thread=True, exclusive=True, exit_on_error=False, group="runs")
@@ -63,6 +69,7 @@ class RunsScreen(StationScreen):
     def _fill(self, infos) -> None:
         self._infos = list(infos)
         words = self.query_one("#filter", Input).value.lower().split()
+        self._filled_words = words
         table = self.query_one("#runs", DataTable)
         table.clear()
         for info in self._infos:
@@ -76,7 +83,8 @@ class RunsScreen(StationScreen):
             )
 
     def on_input_changed(self, event: Input.Changed) -> None:
-        self._fill(self._infos)
+        if event.value.lower().split() != getattr(self, "_filled_words", None):
+            self._fill(self._infos)
 
     def on_input_submitted(self) -> None:
         self.query_one("#runs", DataTable).focus()
