@@ -47,10 +47,20 @@ def make_archive(root: Path, count: int) -> float:
     return time.perf_counter() - t0
 
 
+CPU_S: list[float] = []  # CPU seconds of each timed ``station runs`` (the machine may be shared)
+
+
 def _station_runs(root: Path, *extra: str) -> tuple[float, str]:
-    t0 = time.perf_counter()
+    import resource
+
+    def cpu() -> float:
+        use = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return use.ru_utime + use.ru_stime
+
+    t0, c0 = time.perf_counter(), cpu()
     done = subprocess.run([sys.executable, "-m", "station", "runs", str(root), *extra],
                           capture_output=True, text=True, check=True)
+    CPU_S.append(cpu() - c0)
     return time.perf_counter() - t0, done.stdout
 
 
@@ -106,8 +116,8 @@ def main(argv: list[str]) -> int:
         (root / INDEX_NAME).unlink(missing_ok=True)
         cold, _ = _station_runs(root)
         warm, _ = _station_runs(root)
-        print(f"  cold (no index)      {cold:6.2f} s   (target <= 15 s)")
-        print(f"  warm (index)         {warm:6.2f} s   (target <= 2 s)")
+        print(f"  cold (no index)      {cold:6.2f} s   (target <= 15 s; CPU {CPU_S[0]:.2f} s)")
+        print(f"  warm (index)         {warm:6.2f} s   (target <= 2 s; CPU {CPU_S[1]:.2f} s)")
         for k, path in enumerate(files[:100]):
             set_run_note(path, f"bench note {k}", flagged=k % 2 == 0)
         for path in files[100:110]:
@@ -119,10 +129,10 @@ def main(argv: list[str]) -> int:
         listed = [json.loads(line) for line in out.splitlines()]
         ok = listed == _full_read_json(root)
         print(f"  after changes        {changed:6.2f} s   (100 re-noted, 10 damaged, 10 removed;"
-              f" equal to a full read: {'yes' if ok else 'NO'})")
+              f" equal to a full read: {'yes' if ok else 'NO'}; CPU {CPU_S[2]:.2f} s)")
         time.sleep(SETTLE_S)
         again, _ = _station_runs(root)
-        print(f"  warm again           {again:6.2f} s")
+        print(f"  warm again           {again:6.2f} s   (CPU {CPU_S[3]:.2f} s)")
         screen = _runs_screen(root, len(listed))
         print(f"  app Runs screen      {screen:6.2f} s   (pressing 4 until the table shows all {len(listed)} runs; warm)")
         return 0 if ok else 1

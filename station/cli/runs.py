@@ -52,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
 def _rel(path: Path, folder: Path) -> str:
     if path == folder:
         return str(path)
+    text, prefix = str(path), str(folder).rstrip("/") + "/"
+    if text.startswith(prefix):
+        return text[len(prefix):]
     try:
         return str(path.relative_to(folder))
     except ValueError:

@@ -79,8 +79,12 @@ def indexed_infos(root: Path, paths: Iterable[Path], read: Callable[[Path], obje
     fresh: dict[str, dict] = {}
     out = []
     changed = False
+    prefix = str(root) + os.sep if str(root) != "." else ""
     for path in paths:
-        rel = path.relative_to(root).as_posix()
+        text = str(path)
+        rel = text[len(prefix):] if prefix and text.startswith(prefix) else path.relative_to(root).as_posix()
+        if os.sep != "/":
+            rel = rel.replace(os.sep, "/")
         try:
             st = path.stat()
         except OSError:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,10 +34,13 @@ def run_files(folder: str | Path) -> list[Path]:
     root = Path(folder)
     if root.is_file():
         return [root]
-    return sorted(
-        p for p in root.rglob("*.h5")
-        if not any(part.startswith(".") for part in p.relative_to(root).parts)
-    )
+    found: list[str] = []
+    # os.walk, not Path.rglob: an archive has thousands of files and pathlib costs per path.
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = [d for d in dirnames if not d.startswith(".")]
+        found.extend(os.path.join(dirpath, f) for f in filenames if f.endswith(".h5") and not f.startswith("."))
+    found.sort(key=lambda p: p.split(os.sep))  # the order of sorted Paths
+    return [Path(p) for p in found]
 
 
 def read_info(path: Path) -> RunInfo:
