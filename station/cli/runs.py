@@ -42,10 +42,9 @@ def run(args: argparse.Namespace) -> int:
         for i in infos
     ]
     widths = [max(len(row[k]) for row in table) for k in range(len(header))]
-    for n, row in enumerate(table):
-        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
-        if n == 0:
-            print("  ".join("-" * w for w in widths))
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in table]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    print("\n".join(lines))
     return 0
 
 

@@ -4,8 +4,8 @@
 relative to that folder), the file's size, mtime and inode and the :class:`RunInfo` read from it.
 A file is read again whenever any of those differ, so a changed file is never shown with stale
 values. The index is only a cache: a missing, damaged or foreign index is ignored and rebuilt,
-and deleting it loses nothing. Unreadable files are not cached (they are re-read every time;
-a file being written may become readable). An entry is trusted only if the file had not been
+and deleting it loses nothing. Unreadable files are cached like the others (a damaged file that
+is rewritten or repaired changes its stat and is read again). An entry is trusted only if the file had not been
 modified for ``SETTLE_S`` before it was read (like git's "racy" index entries): a file changed
 within the file system's timestamp granularity of the read could otherwise keep its size and
 mtime with new contents. The index is written to a temporary file and renamed over the old
@@ -57,7 +57,8 @@ def save_index(root: Path, entries: dict[str, dict], info_type: type) -> bool:
         return False
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(payload, fh, separators=(",", ":"))
+            fh.write(json.dumps(payload, separators=(",", ":")))  # dumps: the C encoder
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; other users list the runs too
         os.replace(tmp, root / INDEX_NAME)
         return True
     except OSError:
@@ -72,7 +73,7 @@ def indexed_infos(root: Path, paths: Iterable[Path], read: Callable[[Path], obje
     """``read(path)`` for every path under ``root``, from the index where it is still valid.
 
     Updates the index when anything was read or removed. ``read`` returns an ``info_type``
-    dataclass whose ``status`` is ``"unreadable"`` for files that could not be read.
+    dataclass (for a file that cannot be read, one that says so).
     """
     names = _fields(info_type)
     entries = load_index(root, info_type)
@@ -104,9 +105,6 @@ def indexed_infos(root: Path, paths: Iterable[Path], read: Callable[[Path], obje
         read_at_ns = time.time_ns()
         info = read(path)
         out.append(info)
-        changed = True
-        if getattr(info, "status", "") == "unreadable":
-            continue
         try:
             after = path.stat()
         except OSError:
@@ -114,6 +112,7 @@ def indexed_infos(root: Path, paths: Iterable[Path], read: Callable[[Path], obje
         settled = read_at_ns - after.st_mtime_ns >= SETTLE_S * 1e9
         if _stat_key(after) == key and settled:
             fresh[rel] = {"stat": key, "info": [getattr(info, k) for k in names]}
+            changed = True
     if changed or fresh.keys() != entries.keys():
         save_index(root, fresh, info_type)
     return out

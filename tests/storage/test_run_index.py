@@ -29,10 +29,12 @@ def _make(root: Path, n: int) -> list[Path]:
     return paths
 
 
-def _age(paths) -> None:
-    """Make files look long settled (the index trusts only files quiet for SETTLE_S)."""
+def _age(paths, later_s: int = 0) -> None:
+    """Make files look long settled (the index trusts only files quiet for SETTLE_S);
+    ``later_s``: modified that much after the first aging (still long ago)."""
+    when = LONG_AGO_NS + later_s * 10**9
     for p in paths:
-        os.utime(p, ns=(LONG_AGO_NS, LONG_AGO_NS))
+        os.utime(p, ns=(when, when))
 
 
 def _full(root: Path):
@@ -40,6 +42,8 @@ def _full(root: Path):
 
 
 def _entries(root: Path) -> dict:
+    if not (root / INDEX_NAME).exists():
+        return {}
     return json.loads((root / INDEX_NAME).read_text(encoding="utf-8"))["entries"]
 
 
@@ -84,11 +88,19 @@ def test_damaged_and_removed_files_after_indexing(tmp_path):
     with open(paths[1], "r+b") as fh:
         fh.truncate(size // 3)
     paths[2].unlink()
+    _age(paths[:2], later_s=60)  # damaged a minute after the first listing, long ago
     infos = {i.path: i for i in list_runs(tmp_path)}
     assert set(infos) == {paths[0], paths[1], paths[3]}
     assert infos[paths[0]].status == "unreadable" and infos[paths[1]].status == "unreadable"
     assert infos[paths[3]].status == "ok"
-    assert set(_entries(tmp_path)) == {paths[3].relative_to(tmp_path).as_posix()}
+    # The removed file's entry is gone; the damaged ones are cached as unreadable, by their new stat.
+    assert set(_entries(tmp_path)) == {p.relative_to(tmp_path).as_posix() for p in (paths[0], paths[1], paths[3])}
+    assert list_runs(tmp_path) == _full(tmp_path)
+    # A damaged file that is replaced by a good one is read again.
+    good = _make(tmp_path / "other", 1)[0]
+    os.replace(good, paths[0])
+    _age([paths[0]], later_s=120)
+    assert {i.path: i.status for i in list_runs(tmp_path)}[paths[0]] == "ok"
     assert list_runs(tmp_path) == _full(tmp_path)
 
 
