@@ -15,10 +15,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from station.acquire.config import StationConfig
     from station.storage.listing import list_runs
 
-    folder = Path(args.dir or StationConfig.load().runs_dir)
+    if args.dir:
+        folder = Path(args.dir)
+    else:
+        from station.acquire.config import StationConfig
+
+        folder = Path(StationConfig.load().runs_dir)
     if not folder.exists():
         raise UsageError(f"no such folder: {folder}")
     infos = list_runs(folder)
@@ -38,16 +42,18 @@ def run(args: argparse.Namespace) -> int:
         for i in infos
     ]
     widths = [max(len(row[k]) for row in table) for k in range(len(header))]
-    for n, row in enumerate(table):
-        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
-        if n == 0:
-            print("  ".join("-" * w for w in widths))
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in table]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    print("\n".join(lines))
     return 0
 
 
 def _rel(path: Path, folder: Path) -> str:
     if path == folder:
         return str(path)
+    text, prefix = str(path), str(folder).rstrip("/") + "/"
+    if text.startswith(prefix):
+        return text[len(prefix):]
     try:
         return str(path.relative_to(folder))
     except ValueError:

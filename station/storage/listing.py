@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 from station.errors import StationError
 from station.storage import layout
-from station.storage.reader import open_run_file
 
 
 @dataclass(frozen=True)
@@ -34,14 +34,19 @@ def run_files(folder: str | Path) -> list[Path]:
     root = Path(folder)
     if root.is_file():
         return [root]
-    return sorted(
-        p for p in root.rglob("*.h5")
-        if not any(part.startswith(".") for part in p.relative_to(root).parts)
-    )
+    found: list[str] = []
+    # os.walk, not Path.rglob: an archive has thousands of files and pathlib costs per path.
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = [d for d in dirnames if not d.startswith(".")]
+        found.extend(os.path.join(dirpath, f) for f in filenames if f.endswith(".h5") and not f.startswith("."))
+    found.sort(key=lambda p: p.split(os.sep))  # the order of sorted Paths
+    return [Path(p) for p in found]
 
 
 def read_info(path: Path) -> RunInfo:
     """The :class:`RunInfo` of one file (status ``unreadable`` if it is not a run)."""
+    from station.storage.reader import open_run_file  # h5py and pandas: only when a file is read
+
     try:
         with open_run_file(path) as h5:
             attrs = h5[layout.ENTRY].attrs
@@ -61,6 +66,18 @@ def read_info(path: Path) -> RunInfo:
                        n_samples=0, start_time="", error=str(exc))
 
 
-def list_runs(folder: str | Path) -> list[RunInfo]:
-    """Runs under ``folder`` (recursive), oldest first."""
-    return sorted((read_info(p) for p in run_files(folder)), key=lambda r: (r.start_time, str(r.path)))
+def list_runs(folder: str | Path, *, use_index: bool = True) -> list[RunInfo]:
+    """Runs under ``folder`` (recursive), oldest first.
+
+    Files unchanged since the last listing come from the folder's summary index
+    (:mod:`station.storage.index`); the others are read and the index updated.
+    """
+    root = Path(folder)
+    paths = run_files(root)
+    if use_index and root.is_dir():
+        from station.storage.index import indexed_infos
+
+        infos = indexed_infos(root, paths, read_info, RunInfo)
+    else:
+        infos = [read_info(p) for p in paths]
+    return sorted(infos, key=lambda r: (r.start_time, str(r.path)))
