@@ -25,6 +25,7 @@ class RunInfo:
     source: str = ""
     flagged: bool = False
     note: str = ""
+    status_reason: str = ""
     #: Why the file could not be read, when ``status == "unreadable"``.
     error: str = ""
 
@@ -55,6 +56,7 @@ def read_info(path: Path) -> RunInfo:
                 status=text("status"), n_samples=int(h5[layout.DATA]["time"].shape[0]),
                 start_time=text("start_time"), rig=text("rig"), source=text("source"),
                 flagged=bool(attrs.get("flagged", 0)), note=text("note"),
+                status_reason=text("status_reason"),
             )
     except StationError as exc:
         return RunInfo(path=path, batch="", sample=path.stem, cut=0, status="unreadable",

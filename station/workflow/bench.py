@@ -448,6 +448,11 @@ class Bench:
             self._start_monitor()
         return RecordResult(result.path, result.status, result.reason, result.n_samples, result.cycles)
 
+    @property
+    def recording(self) -> bool:
+        """A run is being recorded now (quitting would cut it short)."""
+        return self._acq is not None
+
     def recording_state(self) -> tuple[str, str]:
         """(state, message) of the recording in progress ("reconnecting", ...), else ("", "")."""
         acq = self._acq

@@ -33,8 +33,11 @@ def run_batch(bench, runner: BatchRunner, progress: Callable[[str], None] = lamb
     while not runner.finished:
         step = runner.step
         spec = runner.plan.profiles[step.index]
-        if runner.phase is Phase.REVIEW:
-            runner.accept()
+        if runner.phase is Phase.REVIEW:  # resumed on a recorded cut: only a good one counts
+            if runner.review_problem() is None:
+                runner.accept()
+            else:
+                runner.retake()
             continue
         _mount_and_tare(bench, runner, spec, step)
         runner.tared()
@@ -44,7 +47,7 @@ def run_batch(bench, runner: BatchRunner, progress: Callable[[str], None] = lamb
         except StationError:
             runner.recording_failed()
             raise
-        runner.recorded(result.path)
+        runner.recorded(result.path, status=result.status, reason=result.reason)
         done, total = runner.progress
         progress(
             f"[{done + 1:>2}/{total}] {spec.title} cut {step.cut}: {result.samples} samples, "

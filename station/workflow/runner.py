@@ -53,6 +53,31 @@ class StepStatus(str, Enum):
     FLAGGED = "flagged"
 
 
+#: the only run status that counts as a good cut without an override
+RUN_OK = "ok"
+
+
+@dataclass(frozen=True)
+class Override:
+    """A cut kept although its run did not end "ok": the technician's explicit decision."""
+
+    reason: str
+    """Why it is kept anyway, in the technician's words."""
+    by: str = ""
+    """Who decided (the plan's operator, or the user name)."""
+    at: str = ""
+    """When (ISO 8601 UTC)."""
+    run_status: str = ""
+    """The run's status that was overridden ("aborted", "failed", "incomplete", ...)."""
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Override:
+        return cls(
+            reason=str(d.get("reason", "")), by=str(d.get("by", "")), at=str(d.get("at", "")),
+            run_status=str(d.get("run_status", "")),
+        )
+
+
 @dataclass(frozen=True)
 class StepRecord:
     """What has happened to one cut."""
@@ -65,10 +90,22 @@ class StepRecord:
     """Earlier run files of this cut that were retaken (kept on disk, never overwritten)."""
     updated: str = ""
     """When this record last changed (ISO 8601 UTC)."""
+    run_status: str = ""
+    """The status the run file was written with ("ok", "aborted", "failed", "incomplete");
+    "" for states written before it was recorded (then read from the run file)."""
+    run_reason: str = ""
+    """Why the run did not end "ok" (empty when it did)."""
+    override: Override | None = None
+    """Set when a cut whose run is not "ok" was kept anyway: who, when and why."""
 
     @property
     def finished(self) -> bool:
         return self.status in (StepStatus.ACCEPTED, StepStatus.FLAGGED)
+
+    @property
+    def good(self) -> bool:
+        """The run ended "ok" (every cycle recorded, nothing lost)."""
+        return self.run_status == RUN_OK
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -84,6 +121,9 @@ class StepRecord:
             note=str(d.get("note", "")),
             retaken=tuple(d.get("retaken", ())),
             updated=str(d.get("updated", "")),
+            run_status=str(d.get("run_status", "")),
+            run_reason=str(d.get("run_reason", "")),
+            override=Override.from_dict(d["override"]) if d.get("override") else None,
         )
 
 
@@ -95,10 +135,49 @@ def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
+def _user() -> str:
+    import getpass
+
+    try:
+        return getpass.getuser()
+    except (OSError, KeyError):
+        return ""
+
+
+def _run_file_status(path: Path) -> tuple[str, str]:
+    """(status, reason) stored in a run file; ("unreadable", why) if it cannot be read."""
+    from station.storage.listing import read_info
+
+    info = read_info(path)
+    return (info.status or "unknown"), (info.error or info.status_reason)
+
+
+@dataclass(frozen=True)
+class BatchInfo:
+    """One batch folder as a picker lists it."""
+
+    path: Path
+    name: str
+    finished: bool
+    done: int
+    """Cuts accepted or flagged."""
+    total: int
+    overrides: int
+    """Cuts kept by an override although their run is not "ok"."""
+    changed: str
+    """When its state last changed (ISO 8601 UTC)."""
+
+
 class TransitionError(PlanError):
     """An action that does not fit the batch's current phase (a bug or a double key press)."""
 
     title = "Batch"
+
+
+class NotGoodError(TransitionError):
+    """Accepting a cut whose run is not "ok" without an override (a reason)."""
+
+    title = "Not a good cut"
 
 
 class BatchRunner:
@@ -107,7 +186,12 @@ class BatchRunner:
     Use :meth:`open` to start a batch or resume the one already in that folder.
     """
 
-    def __init__(self, plan: BatchPlan, batch_dir: Path, records: dict[str, StepRecord]):
+    def __init__(
+        self, plan: BatchPlan, batch_dir: Path, records: dict[str, StepRecord],
+        *, read_only: bool = False,
+    ):
+        self.read_only = read_only
+        """A view of a batch (Compare on a finished batch): it never writes its state."""
         self.plan = plan
         self.batch_dir = Path(batch_dir)
         self._steps = plan.steps()
@@ -140,6 +224,14 @@ class BatchRunner:
     @classmethod
     def resume(cls, batch_dir: str | Path) -> BatchRunner:
         """Reopen the batch in ``batch_dir`` where it stopped."""
+        runner = cls.view(batch_dir, read_only=False)
+        runner.set_aside = runner._set_aside_orphans()
+        return runner
+
+    @classmethod
+    def view(cls, batch_dir: str | Path, *, read_only: bool = True) -> BatchRunner:
+        """The batch in ``batch_dir`` as it stands, to read (compare, list): nothing is
+        moved or written."""
         batch_dir = Path(batch_dir)
         state_path = batch_dir / STATE_FILE
         try:
@@ -150,9 +242,7 @@ class BatchRunner:
             raise StorageError(f"the batch state {state_path} is unreadable: {exc}") from exc
         plan = load_plan(batch_dir / PLAN_FILE)
         records = {k: StepRecord.from_dict(v) for k, v in state.get("steps", {}).items()}
-        runner = cls(plan, batch_dir, records)
-        runner.set_aside = runner._set_aside_orphans()
-        return runner
+        return cls(plan, batch_dir, records, read_only=read_only)
 
     def _set_aside_orphans(self) -> tuple[str, ...]:
         """Move run files that no cut refers to (a recording cut short by a crash or by
@@ -183,6 +273,26 @@ class BatchRunner:
             recover(folder)
         except StationError:
             pass  # `station recover` can still do it; the data is in the file either way
+
+    @staticmethod
+    def find_batches(runs_dir: str | Path) -> list[BatchInfo]:
+        """Every batch folder under ``runs_dir`` (finished or not), newest change first."""
+        found = []
+        for state_path in Path(runs_dir).glob(f"*/{STATE_FILE}"):
+            try:
+                state = json.loads(state_path.read_text(encoding="utf-8"))
+                changed = state_path.stat().st_mtime
+            except (OSError, ValueError):
+                continue
+            steps = [StepRecord.from_dict(v) for v in state.get("steps", {}).values()]
+            found.append(BatchInfo(
+                path=state_path.parent, name=str(state.get("batch", state_path.parent.name)),
+                finished=bool(state.get("finished", False)),
+                done=sum(r.finished for r in steps), total=len(steps),
+                overrides=sum(r.finished and r.override is not None for r in steps),
+                changed=datetime.fromtimestamp(changed, timezone.utc).isoformat(timespec="seconds"),
+            ))
+        return sorted(found, key=lambda b: b.changed, reverse=True)
 
     @staticmethod
     def find_resumable(runs_dir: str | Path) -> list[Path]:
@@ -243,6 +353,13 @@ class BatchRunner:
             return f"Batch {self.plan.name} finished: {done} of {total} cuts measured."
         spec = self.plan.profiles[step.index]
         where = f"profile {spec.label} ({spec.name}), cut {step.cut} of {step.cuts}"
+        if self._phase is Phase.REVIEW:
+            problem = self.review_problem(step)
+            if problem is not None:
+                return (
+                    f"Cut {step.label}{step.cut} is not a good cut: {problem}. Enter retakes "
+                    "it; a accepts it anyway (asks why, recorded as an override)."
+                )
         return {
             Phase.MOUNT: f"Mount {where}, leave it at rest, then press Enter.",
             Phase.TARE: f"Leave {where} at rest; press Enter to tare.",
@@ -270,13 +387,17 @@ class BatchRunner:
         self._expect(Phase.TARE)
         self._phase = Phase.RECORD
 
-    def recorded(self, run_path: str | Path) -> None:
-        """The cut's run file is written (whatever its status); review it."""
+    def recorded(self, run_path: str | Path, *, status: str | None = None, reason: str = "") -> None:
+        """The cut's run file is written with ``status`` (read from the file when None);
+        review it. Only an "ok" run can be accepted without an override."""
         self._expect(Phase.RECORD)
         step = self._steps[self._index]
         rel = self._relative(Path(run_path))
+        if status is None:
+            status, reason = _run_file_status(self.batch_dir / rel)
         rec = self._records[step.key]
-        self._set(step, replace(rec, status=StepStatus.RECORDED, run=rel))
+        self._set(step, replace(rec, status=StepStatus.RECORDED, run=rel, run_status=status,
+                                run_reason=reason if status != RUN_OK else "", override=None))
         self._phase = Phase.REVIEW
 
     def recording_failed(self) -> None:
@@ -284,18 +405,55 @@ class BatchRunner:
         self._expect(Phase.RECORD)
         self._phase = Phase.TARE
 
-    def accept(self, note: str = "") -> None:
-        self._review(StepStatus.ACCEPTED, note)
+    def review_problem(self, step: Step | None = None) -> str | None:
+        """Why the cut under review is not a good cut ("the run is aborted: …"), or None."""
+        step = step or self.step
+        if step is None:
+            return None
+        rec = self._records[step.key]
+        if rec.run is None:
+            return None
+        if not rec.run_status:  # a state written before run statuses were kept
+            status, reason = _run_file_status(self.batch_dir / rec.run)
+            rec = replace(rec, run_status=status, run_reason=reason)
+            self._records[step.key] = rec
+        if rec.good:
+            return None
+        return f"the run is {rec.run_status}" + (f": {rec.run_reason}" if rec.run_reason else "")
 
-    def flag(self, note: str) -> str | None:
+    def accept(self, note: str = "", *, override: str | None = None, by: str = "") -> None:
+        """Accept the cut under review. A run that is not "ok" is accepted only with an
+        ``override`` (the reason it is kept anyway), recorded with ``by`` and the time."""
+        self._expect(Phase.REVIEW)
+        step = self._steps[self._index]
+        problem = self.review_problem(step)
+        if problem is not None and not (override and override.strip()):
+            raise NotGoodError(
+                f"cut {step.label}{step.cut} is not a good cut ({problem}); retake it, or "
+                "accept it anyway with a reason (recorded as an override)"
+            )
+        self._review(StepStatus.ACCEPTED, note, self._override(step, override, by, problem))
+
+    def flag(self, note: str, *, by: str = "") -> str | None:
         """Keep the cut but mark it for attention, with a note saying why.
 
-        The note and flag are also written into the run file; if that fails (returned as a
-        message) the batch state still holds them."""
+        A cut whose run is not "ok" is kept with the note as its override reason. The note
+        and flag are also written into the run file; if that fails (returned as a message)
+        the batch state still holds them."""
         note = note.strip() or "flagged"
         step = self._steps[self._index]
-        self._review(StepStatus.FLAGGED, note)
+        self._expect(Phase.REVIEW)
+        problem = self.review_problem(step)
+        self._review(StepStatus.FLAGGED, note, self._override(step, note, by, problem))
         return self._annotate(self.batch_dir / self._records[step.key].run, note, True)
+
+    def _override(self, step: Step, reason: str | None, by: str, problem: str | None):
+        if problem is None:
+            return None
+        return Override(
+            reason=(reason or "").strip(), by=by or self.plan.operator or _user(), at=_now(),
+            run_status=self._records[step.key].run_status,
+        )
 
     def retake(self) -> str | None:
         """Set this recording aside and record the same cut again.
@@ -319,7 +477,8 @@ class BatchRunner:
             except OSError as exc:
                 problem = f"could not move {src.name} aside: {exc.strerror or exc}"
         retaken = rec.retaken + ((moved,) if moved else ())
-        self._set(step, replace(rec, status=StepStatus.PENDING, run=None, retaken=retaken))
+        self._set(step, replace(rec, status=StepStatus.PENDING, run=None, retaken=retaken,
+                                run_status="", run_reason="", override=None))
         self._phase = Phase.TARE
         if moved and moved.startswith(RETAKEN_DIR):
             problem = self._annotate(self.batch_dir / moved, "retaken", None) or problem
@@ -343,10 +502,11 @@ class BatchRunner:
         return self.batch_dir / retaken[-1] if retaken else None
 
     # -- internals ----------------------------------------------------------------------------
-    def _review(self, status: StepStatus, note: str) -> None:
+    def _review(self, status: StepStatus, note: str, override: Override | None = None) -> None:
         self._expect(Phase.REVIEW)
         step = self._steps[self._index]
-        self._set(step, replace(self._records[step.key], status=status, note=note))
+        rec = self._records[step.key]
+        self._set(step, replace(rec, status=status, note=note, override=override))
         self._seek()
 
     def _seek(self) -> None:
@@ -379,6 +539,8 @@ class BatchRunner:
         self._save()
 
     def _save(self) -> None:
+        if self.read_only:
+            return
         state = {
             "schema": "station-batch-state",
             "version": STATE_VERSION,

@@ -21,7 +21,7 @@ def _record(runner, tmp_path, name):
     runner.tared()
     path = runner.batch_dir / name
     path.write_bytes(b"run")
-    runner.recorded(path)
+    runner.recorded(path, status="ok")
     return path
 
 
@@ -56,7 +56,7 @@ def test_retake_keeps_the_old_file_and_records_the_same_cut(tmp_path):
     runner.tared()
     second = runner.batch_dir / "second.h5"
     second.write_bytes(b"x")
-    runner.recorded(second)
+    runner.recorded(second, status="ok")
     runner.flag("edge chipped")
     rec = runner.record(runner.steps[0])
     assert rec.status is StepStatus.FLAGGED and rec.note == "edge chipped"

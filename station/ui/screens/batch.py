@@ -34,8 +34,10 @@ class BatchScreen(PlanActions, StationScreen):
         Binding("enter", "next('measure')", "Tare+record", priority=True),
         Binding("enter", "next('recording')", "Recording…", priority=True),
         Binding("enter", "next('accept')", "Accept", priority=True),
+        Binding("enter", "next('retake')", "Retake", priority=True),
         Binding("enter", "next('report')", "Write report", priority=True),
         Binding("r", "retake", "Retake"),
+        Binding("a", "accept_anyway", "Accept anyway"),
         Binding("f", "flag", "Flag+note"),
         Binding("x", "stop", "Stop"),
         Binding("l", "load", "Load"),
@@ -158,7 +160,8 @@ class BatchScreen(PlanActions, StationScreen):
             return "recording"
         return {
             Phase.MOUNT: "measure", Phase.TARE: "measure", Phase.RECORD: "recording",
-            Phase.REVIEW: "accept", Phase.DONE: "report",
+            Phase.REVIEW: "accept" if runner.review_problem() is None else "retake",
+            Phase.DONE: "report",
         }[runner.phase]
 
     def check_action(self, action: str, parameters: tuple) -> bool | None:
@@ -167,6 +170,11 @@ class BatchScreen(PlanActions, StationScreen):
             return parameters[0] == self._enter_step()
         if action in ("retake", "flag"):
             return runner is not None and runner.phase is Phase.REVIEW and not self._busy
+        if action == "accept_anyway":
+            return (
+                runner is not None and runner.phase is Phase.REVIEW and not self._busy
+                and runner.review_problem() is not None
+            )
         if action == "stop":
             return self._busy
         if action in ("load", "edit", "add", "drop", "only"):
@@ -202,8 +210,11 @@ class BatchScreen(PlanActions, StationScreen):
             self._stop.clear()
             self.refresh_bindings()
             self.measure_cut()
+        elif runner.phase is Phase.REVIEW and runner.review_problem() is not None:
+            self.action_retake()
         elif runner.phase is Phase.REVIEW:
             runner.accept()
+            self._clear_review()
             self.refresh_view()
         elif runner.phase is Phase.DONE:
             self.app.report_wanted = True
@@ -212,6 +223,7 @@ class BatchScreen(PlanActions, StationScreen):
     def action_retake(self) -> None:
         if self.runner and self.runner.phase is Phase.REVIEW and not self._busy:
             problem = self.runner.retake()
+            self._clear_review()
             self.refresh_view()
             self.notify("The first recording is kept in retaken/; press Enter to record the cut again.")
             if problem:
@@ -224,6 +236,7 @@ class BatchScreen(PlanActions, StationScreen):
         def flagged(note: str | None) -> None:
             if note is not None and self.runner and self.runner.phase is Phase.REVIEW:
                 problem = self.runner.flag(note)
+                self._clear_review()
                 self.refresh_view()
                 if problem:
                     self.notify(problem, severity="warning")
@@ -233,6 +246,45 @@ class BatchScreen(PlanActions, StationScreen):
                        placeholder="e.g. burr on the left edge"),
             flagged,
         )
+
+    def action_accept_anyway(self) -> None:
+        """Keep a cut whose run is not "ok": only with a reason, stored as an override."""
+        runner = self.runner
+        if not (runner and runner.phase is Phase.REVIEW and not self._busy):
+            return
+        problem = runner.review_problem()
+        if problem is None:
+            return
+        step = runner.step
+
+        def decided(reason: str | None) -> None:
+            if reason is None or not (self.runner and self.runner.phase is Phase.REVIEW):
+                return
+            if not reason.strip():
+                self.notify("Nothing changed: accepting a cut that is not good needs a reason.",
+                            title="Not accepted", severity="warning")
+                return
+            self.runner.accept(override=reason)
+            self.notify(f"Cut {step.label}{step.cut} accepted by override: {reason.strip()}",
+                        title="Override recorded")
+            self._clear_review()
+            self.refresh_view()
+
+        self.app.push_screen(
+            TextDialog(
+                "Accept a cut that is not good?",
+                f"Cut {step.label}{step.cut}: {problem}.\nOnly good cuts count; r retakes it. "
+                "To keep it anyway, say why (stored in the batch with your name and the time, "
+                "and shown in the runs list and the report):",
+                placeholder="e.g. the sample broke; this is all it gives",
+            ),
+            decided,
+        )
+
+    def _clear_review(self) -> None:
+        """After a decision the next step starts clean: no plot or summary of the last cut."""
+        self.query_one("#plot", FDPlot).show([])
+        self.query_one("#detail", Static).update("")
 
     def action_stop(self) -> None:
         if self._busy:
@@ -262,7 +314,7 @@ class BatchScreen(PlanActions, StationScreen):
                 True,
             )
             result = self.bench.record(runner, step, self._stop)
-            runner.recorded(result.path)
+            runner.recorded(result.path, status=result.status, reason=result.reason)
             summary = self._summary(result.path)
             self.app.call_from_thread(self._recorded, result, summary)
         except BaseException:
@@ -297,7 +349,7 @@ class BatchScreen(PlanActions, StationScreen):
         if result.status != "ok" and self._stop.is_set():
             self.notify(
                 f"Recording stopped early ({result.cycles} cycles, {result.samples} samples "
-                "kept). Enter accepts it, r records the cut again.",
+                "kept). Enter records the cut again; a accepts it anyway, with a reason.",
                 title="Recording stopped",
             )
         elif result.status != "ok":
