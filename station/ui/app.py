@@ -19,7 +19,7 @@ from textual.worker import Worker, WorkerState
 
 from station.errors import StationError
 from station.ui.dialogs.help import HelpScreen
-from station.ui.dialogs.message import ErrorDialog
+from station.ui.dialogs.message import ConfirmDialog, ErrorDialog
 from station.ui.screens.batch import BatchScreen
 from station.ui.screens.compare import CompareScreen
 from station.ui.screens.live import LiveScreen
@@ -146,6 +146,29 @@ class StationApp(App[None]):
                     "If this repeats, run with STATION_DEBUG=1 and report it.",
                 )
             )
+
+    async def action_quit(self) -> None:
+        """Quitting during a recording asks first (the run would be stored "aborted")."""
+        if not self.bench.recording:
+            self.exit()
+            return
+        if isinstance(self.screen, ConfirmDialog):
+            return  # already asking
+
+        def answered(yes: bool | None) -> None:
+            if yes:
+                self.exit()
+
+        self.push_screen(
+            ConfirmDialog(
+                "Quit during a recording?",
+                "A cut is being recorded. Quitting stops it: the samples so far are kept in a "
+                "run marked 'aborted', which does not count as a good cut (on resume you retake "
+                "it, or keep it with a reason).",
+                yes="Quit", no="Keep recording",
+            ),
+            answered,
+        )
 
     def action_help(self) -> None:
         self.push_screen(HelpScreen())

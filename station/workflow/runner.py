@@ -295,6 +295,22 @@ class BatchRunner:
         return sorted(found, key=lambda b: b.changed, reverse=True)
 
     @staticmethod
+    def decisions(runs_dir: str | Path) -> dict[Path, StepRecord]:
+        """What each batch under ``runs_dir`` decided about its run files (resolved path ->
+        the cut's record: accepted, flagged, with or without an override)."""
+        found: dict[Path, StepRecord] = {}
+        for state_path in Path(runs_dir).glob(f"*/{STATE_FILE}"):
+            try:
+                state = json.loads(state_path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                continue
+            for value in state.get("steps", {}).values():
+                rec = StepRecord.from_dict(value)
+                if rec.run:
+                    found[(state_path.parent / rec.run).resolve()] = rec
+        return found
+
+    @staticmethod
     def find_resumable(runs_dir: str | Path) -> list[Path]:
         """Batch folders under ``runs_dir`` that have unfinished cuts, newest first."""
         found = []

@@ -11,6 +11,8 @@ from textual.widgets import Markdown
 HELP = """\
 # Shape-Haptics Station — keys
 
+**Esc**, `q` or `?` closes this help.
+
 **Screens**: `1` Rig · `2` Batch · `3` Live · `4` Runs · `5` Springs · `6` Compare · `7` Report.
 `Ctrl+P` opens the command palette, `?` this help, `q` quits (the rig is closed cleanly).
 
@@ -26,8 +28,12 @@ HELP = """\
 Before starting: `e` sets cuts × cycles, `a` adds a profile (a file or a generator),
 `d` drops the last one, `o` keeps only the first, `s` saves the plan (TOML), `l` loads one.
 
+Only good cuts count: a recording that did not end *ok* (stopped, aborted, failed) is not
+accepted by Enter — Enter retakes it; `a` accepts it anyway with a reason, recorded in the
+batch as an override. Quitting during a recording asks first.
+
 A batch interrupted by a crash or a pulled cable resumes where it stopped: open the
-station again and press `u` on the Batch screen.
+station again and press `u` on the Batch screen, then choose the batch.
 
 ## Rig (screen 1)
 `Enter` connects to the selected port · `t` tare · `c` calibrate force with a known mass ·
@@ -35,7 +41,7 @@ station again and press `u` on the Batch screen.
 
 ## Runs, Compare, Springs, Report
 Runs: type to filter, `Enter` opens a run, `n` adds a note.
-Compare: `[` / `]` choose the profile. Springs: `r` records the next sample, `f` fits.
+Compare (any batch, finished or not): `[` / `]` choose the profile, `b` the batch. Springs: `r` records the next sample, `f` fits.
 Report: `g` generates the batch report.
 """
 

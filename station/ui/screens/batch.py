@@ -203,6 +203,7 @@ class BatchScreen(PlanActions, StationScreen):
             self._tell_set_aside()
             if self.app.runner.phase is not Phase.MOUNT or self.app.runner.progress[0]:
                 self.refresh_view()  # resumed: show where it stands before doing anything
+                self.show_review()
                 return
         runner = self.runner
         if runner.phase in (Phase.MOUNT, Phase.TARE):
@@ -322,6 +323,36 @@ class BatchScreen(PlanActions, StationScreen):
                 runner.recording_failed()
             self.app.call_from_thread(self._idle)
             raise
+
+    @work(thread=True, exclusive=True, exit_on_error=False, group="review")
+    def show_review(self) -> None:
+        """A batch resumed in review: show that cut's stored curve and summary."""
+        runner = self.runner
+        if runner is None or runner.phase is not Phase.REVIEW:
+            return
+        from station.storage.reader import load_run
+        from station.workflow.readings import Trace
+
+        step = runner.step
+        path = runner.run_path(step)
+        try:
+            self._estimate = self.bench.estimate(runner.plan, runner.plan.profiles[step.index])
+            data = load_run(path).data
+        except StationError as exc:
+            self.app.call_from_thread(
+                self.query_one("#detail", Static).update, f"cannot show {path.name}: {exc}"
+            )
+            return
+        trace = Trace(disp_mm=data["disp_mm"].to_numpy(), force_n=data["force_n"].to_numpy(),
+                      direction=data["direction"].to_numpy())
+        summary = self._summary(path)
+        self.app.call_from_thread(self._show_review, trace, summary)
+
+    def _show_review(self, trace, summary: str) -> None:
+        if self.runner is None or self.runner.phase is not Phase.REVIEW or self._busy:
+            return
+        self.query_one("#plot", FDPlot).show(trace_series(trace, self._estimate))
+        self.query_one("#detail", Static).update(summary)
 
     def _say(self, text: str, table: bool = False) -> None:
         self.query_one("#prompt", Static).update(text)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from station.errors import StationError
+from station.ui.dialogs.batch_picker import BatchPicker
 from station.ui.dialogs.message import TextDialog
 from station.workflow.plan import BatchPlan, ProfileSpec, SideSpec, load_plan, next_label, save_plan
 from station.workflow.runner import BatchRunner
@@ -12,7 +13,7 @@ from station.workflow.runner import BatchRunner
 
 class PlanActions:
     """Mixed into :class:`~station.ui.screens.batch.BatchScreen` (uses its ``app``,
-    ``runner``, ``_busy`` and ``refresh_view``)."""
+    ``runner``, ``_busy``, ``refresh_view`` and ``show_review``)."""
 
     def _resumable(self) -> list[Path]:
         """Interrupted batches in the runs folder, other than the plan on screen."""
@@ -21,11 +22,21 @@ class PlanActions:
         return [p for p in found if plan is None or p.name != plan.name]
 
     def action_resume(self) -> None:
-        found = self._resumable()
+        """Choose which interrupted batch to resume (newest first)."""
+        found = set(self._resumable())
         if not found or self.runner is not None:
             return
+        batches = [b for b in BatchRunner.find_batches(self.app.runs_dir) if b.path in found]
+
+        def chosen(path: Path | None) -> None:
+            if path is not None and self.runner is None:
+                self._resume(path)
+
+        self.app.push_screen(BatchPicker("Resume which batch?", batches), chosen)
+
+    def _resume(self, batch_dir: Path) -> None:
         try:
-            self.app.runner = BatchRunner.resume(found[0])
+            self.app.runner = BatchRunner.resume(batch_dir)
         except StationError as exc:
             self.app.show_error(exc)
             return
@@ -33,6 +44,7 @@ class PlanActions:
         self.notify(f"Resumed batch {self.app.plan.name}.", title="Batch")
         self._tell_set_aside()
         self.refresh_view()
+        self.show_review()
 
     def _tell_set_aside(self) -> None:
         moved = self.app.runner.set_aside if self.app.runner else ()

@@ -31,6 +31,7 @@ class RunsScreen(StationScreen):
         super().__init__()
         self._infos: list = []
         self._open: Path | None = None
+        self._decisions: dict = {}
 
     def compose_body(self) -> ComposeResult:
         yield Input(placeholder="filter: batch, sample, status…  (/ to type, Enter to open)", id="filter")
@@ -44,7 +45,8 @@ class RunsScreen(StationScreen):
 
     def on_mount(self) -> None:
         table = self.query_one("#runs", DataTable)
-        table.add_columns("Batch", "Sample", "Status", "Samples")
+        # the columns that tell runs apart first: they stay visible at 80 columns
+        table.add_columns("Profile", "Cut", "Status", "Batch", "Samples")
         table.focus()
         self.action_reload()
 
@@ -57,19 +59,26 @@ class RunsScreen(StationScreen):
     def action_reload(self) -> None:
         from station.storage.listing import list_runs
 
-        infos = list_runs(self.app.runs_dir) if self.app.runs_dir.exists() else []
-        self.app.call_from_thread(self._fill, infos)
+        from station.workflow.runner import BatchRunner
 
-    def _fill(self, infos) -> None:
+        runs_dir = self.app.runs_dir
+        infos = list_runs(runs_dir) if runs_dir.exists() else []
+        decisions = BatchRunner.decisions(runs_dir) if runs_dir.exists() else {}
+        self.app.call_from_thread(self._fill, infos, decisions)
+
+    def _fill(self, infos, decisions=None) -> None:
         self._infos = list(infos)
+        if decisions is not None:
+            self._decisions = decisions
         words = self.query_one("#filter", Input).value.lower().split()
         table = self.query_one("#runs", DataTable)
         table.clear()
         for info in self._infos:
-            status = info.status + (" ⚑" if info.flagged else "")
+            status = run_status_text(info, self._decisions.get(info.path.resolve()))
             text = f"{info.batch} {info.sample} {status} {info.path.name}".lower()
             if all(w in text for w in words):
-                table.add_row(info.batch, info.sample, status, str(info.n_samples), key=str(info.path))
+                table.add_row(info.sample, str(info.cut or ""), status, info.batch,
+                              str(info.n_samples), key=str(info.path))
         if not table.row_count:
             self.query_one("#run-meta", Static).update(
                 "No runs here yet." if not self._infos else "No run matches the filter."
@@ -117,7 +126,15 @@ class RunsScreen(StationScreen):
         wire = {k: v for k, v in meta.items() if k in ("frames", "corrupt", "missing", "gaps", "resets")}
         if wire:
             lines.append("[b]wire[/b]: " + json.dumps(wire))
-        lines.append(f"[b]samples[/b]: {len(data)}   [b]file[/b]: {run.path}")
+        rec = self._decisions.get(run.path.resolve())
+        if rec is not None and rec.override is not None:
+            o = rec.override
+            lines.append(f"[b]batch[/b]: kept by override ({o.run_status} run): {o.reason} "
+                         f"— {o.by}, {o.at}")
+        elif rec is not None:
+            lines.append(f"[b]batch[/b]: {rec.status.value}")
+        lines.append(f"[b]samples[/b]: {len(data)}")
+        lines.append(f"[b]file[/b]: {short_path(run.path, self.app.runs_dir)}")
         self.query_one("#run-meta", Static).update("\n".join(lines))
 
     def action_note(self) -> None:
@@ -146,6 +163,28 @@ class RunsScreen(StationScreen):
         self.app.call_from_thread(self.notify, f"Saved in {path.name}.")
         self.app.call_from_thread(self.action_reload)
         self.app.call_from_thread(self.open_run, path)
+
+
+def run_status_text(info, rec=None) -> str:
+    """The run's status as stored, and what its batch decided: "aborted ✓ override"."""
+    text = info.status
+    if rec is not None and rec.finished:
+        text += " ⚑" if rec.status.value == "flagged" else " ✓"
+        if rec.override is not None:
+            text += " override"
+    elif info.flagged:
+        text += " ⚑"
+    if info.path.parent.name == "retaken":
+        text += " retaken"
+    return text
+
+
+def short_path(path: Path, root: Path) -> str:
+    """``path`` relative to the runs folder when it is inside it (short, no mid-word wrap)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path(root).resolve().parent))
+    except ValueError:
+        return str(path)
 
 
 def _mask(values, keep):

@@ -11,7 +11,7 @@ RELEASE_COLOR = "magenta"
 ESTIMATE_COLORS = ("orange", "green")
 #: the key to the curves (plotext's own legend box would hide the start of the stroke)
 MEASURED_KEY = f"[{PRESS_COLOR}]━ press[/]  [{RELEASE_COLOR}]━ release[/]"
-PLOT_KEY = f"{MEASURED_KEY}  [yellow]•••[/] [green]•••[/] estimate"
+PLOT_KEY = f"{MEASURED_KEY}  [{ESTIMATE_COLORS[0]}]•••[/] [{ESTIMATE_COLORS[1]}]•••[/] estimate"
 
 
 def fmt_reading(value: float, unit: str) -> str:
@@ -22,8 +22,9 @@ def fmt_reading(value: float, unit: str) -> str:
 
 
 def trace_series(trace, estimate=None) -> list[Series]:
-    """Measured press and release (as far as measured) and the estimate's two curves."""
-    series: list[Series] = []
+    """The estimate's two curves, then measured press and release (as far as measured)."""
+    # the estimate first: the measured curve is drawn over it and stays readable
+    series: list[Series] = estimate_series(estimate) if estimate is not None else []
     if trace is not None and trace.samples:
         d = np.asarray(trace.disp_mm)
         f = np.asarray(trace.force_n)
@@ -33,8 +34,6 @@ def trace_series(trace, estimate=None) -> list[Series]:
         series.append(Series(d, press, "", PRESS_COLOR))
         if np.isfinite(release).any():
             series.append(Series(d, release, "", RELEASE_COLOR))
-    if estimate is not None:
-        series += estimate_series(estimate)  # drawn last: on top of the measured curve
     return series
 
 

@@ -1,0 +1,123 @@
+"""Only good cuts count, driven through the app on the virtual rig: quitting during a
+recording asks first; a resumed aborted cut is not accepted by Enter (Enter retakes it); a
+cut stopped early is kept only by an override with a reason, stored in the batch state."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+
+from station.storage.reader import load_run
+from station.ui.app import StationApp
+from station.ui.dialogs.batch_picker import BatchPicker
+from station.ui.dialogs.message import ConfirmDialog, TextDialog
+from station.workflow.bench import Bench
+from station.workflow.demo import demo_plan
+from station.workflow.runner import STATE_FILE, Phase
+from station.workflow.virtual import HEADLESS_PACE, VirtualBench
+
+
+def _app(runs_dir, plan=None) -> StationApp:
+    virtual = VirtualBench(seed=2, time_scale=3.0, pace=HEADLESS_PACE)
+    bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=1.5)
+    return StationApp(bench, plan=plan, start="batch")
+
+
+def _plan():
+    plan = demo_plan(cuts=2, cycles=4, name="goodcuts")
+    return plan.with_changes(profiles=plan.profiles[:1])
+
+
+async def _until(pilot, condition, what, timeout_s=120.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        await pilot.pause(0.05)
+    raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what} "
+                         f"(screen: {type(pilot.app.screen).__name__}; "
+                         f"notifications: {[n.message for n in pilot.app._notifications]})")
+
+
+def _prompt(app) -> str:
+    return str(app.screen.query_one("#prompt").render())
+
+
+def _state(runs):
+    return json.loads((runs / "goodcuts" / STATE_FILE).read_text())["steps"]
+
+
+def _reviewing(app) -> bool:
+    """The cut is recorded and the screen shows its review (the worker has finished)."""
+    return (app.runner is not None and app.runner.phase is Phase.REVIEW
+            and "Review" in _prompt(app) or "not a good cut" in _prompt(app))
+
+
+def test_aborted_cut_is_retaken_and_a_stopped_cut_needs_an_override(tmp_path, quick_pilot):
+    asyncio.run(_flow(tmp_path / "runs"))
+
+
+async def _flow(runs):
+    app = _app(runs, plan=_plan())
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, "the rig to connect")
+        await pilot.press("enter")  # tare + record cut 1
+        await _until(pilot, lambda: app.bench.recording, "the recording to start")
+        await pilot.press("q")
+        await _until(pilot, lambda: isinstance(app.screen, ConfirmDialog), "the quit question")
+        await pilot.press("escape")  # no: keep recording
+        await _until(pilot, lambda: not isinstance(app.screen, ConfirmDialog), "the dialog to close")
+        assert app.is_running and app.bench.recording
+        await pilot.press("q")
+        await _until(pilot, lambda: isinstance(app.screen, ConfirmDialog), "the quit question again")
+        await pilot.press("y")
+        await _until(pilot, lambda: not app.is_running, "the app to quit")
+    runs_h5 = sorted((runs / "goodcuts").rglob("*.h5"))
+    assert [load_run(p).status for p in runs_h5] == ["aborted"]  # stored, as before
+
+    app = _app(runs)  # reopened with no plan: u offers the interrupted batch
+    async with app.run_test(size=(80, 24)) as pilot:
+        await _until(pilot, lambda: app.bench.connected, "the rig to connect")
+        await pilot.press("u")
+        await _until(pilot, lambda: isinstance(app.screen, BatchPicker), "the batch picker")
+        assert "goodcuts" in str(app.screen.query_one("#batches").get_option_at_index(0).prompt)
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner is not None, "the batch to resume")
+        if app.runner.phase is Phase.REVIEW:  # the aborted run was recorded before the quit
+            assert "is not a good cut: the run is aborted" in _prompt(app)
+            await _until(pilot, lambda: "samples" in str(app.screen.query_one("#detail").render()),
+                         "the resumed review's summary")
+            await pilot.press("enter")  # Enter retakes a bad cut, it never accepts it
+            assert app.runner.phase is Phase.TARE
+            assert _state(runs)["A/1"]["status"] == "pending"
+        await pilot.press("enter")
+        await _until(pilot, lambda: _reviewing(app), "cut 1 recorded again")
+        assert app.runner.review_problem() is None
+        await pilot.press("enter")  # accept the good cut
+        assert "cut 2 of 2" in _prompt(app)
+        assert str(app.screen.query_one("#detail").render()).strip() == ""  # no stale summary
+
+        await pilot.press("enter")  # cut 2: stop it early
+        await _until(pilot, lambda: app.bench.recording, "cut 2 recording")
+        await pilot.press("x")
+        await _until(pilot, lambda: _reviewing(app), "cut 2 stopped")
+        assert "is not a good cut: the run is aborted: stopped by the operator" in _prompt(app)
+        await pilot.press("a")
+        await _until(pilot, lambda: isinstance(app.screen, TextDialog), "the override dialog")
+        await pilot.press("enter")  # no reason: nothing changes
+        await _until(pilot, lambda: not isinstance(app.screen, TextDialog), "the dialog to close")
+        assert app.runner.phase is Phase.REVIEW
+        assert _state(runs)["A/2"]["status"] == "recorded"
+        await pilot.press("a")
+        await _until(pilot, lambda: isinstance(app.screen, TextDialog), "the override dialog")
+        app.screen.query_one("#text").value = "two cycles are enough here"
+        await pilot.press("enter")
+        await _until(pilot, lambda: app.runner.finished, "the batch to finish")
+
+    steps = _state(runs)
+    assert steps["A/1"]["run_status"] == "ok" and steps["A/1"]["override"] is None
+    assert len(steps["A/1"]["retaken"]) + len(list((runs / "goodcuts").glob("interrupted/*.h5"))) == 1
+    assert steps["A/2"]["status"] == "accepted" and steps["A/2"]["run_status"] == "aborted"
+    assert steps["A/2"]["override"]["reason"] == "two cycles are enough here"
+    assert steps["A/2"]["override"]["by"] == "demo"
