@@ -1,0 +1,112 @@
+"""The app at 80x24 and up, on a batch folder on disk (real run files, real batch state):
+the Runs table keeps the columns that tell runs apart, Compare opens a finished batch, a
+resumed bad cut shows its curve and why it does not count. Snapshots at 80x24 and 120x40."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+import pytest
+from textual.widgets import DataTable
+
+from batch_files import make_batch
+from station.ui.app import StationApp
+from station.workflow.bench import Bench
+
+SIZES = [(80, 24), (120, 40)]
+size_ids = lambda s: f"{s[0]}x{s[1]}"  # noqa: E731
+
+
+def _offline(runs, start, plan=None):
+    bench = Bench(runs, port_lister=lambda: [])
+    return StationApp(bench, plan=plan, start=start, connect=False)
+
+
+async def _until(pilot, condition, what, timeout_s=60.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        await pilot.pause(0.05)
+    raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what}")
+
+
+async def _runs_listed(pilot):
+    table = pilot.app.screen.query_one("#runs", DataTable)
+    await _until(pilot, lambda: table.row_count == 2, "the two runs listed")
+
+
+async def _compared(pilot):
+    table = pilot.app.screen.query_one("#cmp-table", DataTable)
+    await _until(pilot, lambda: table.row_count > 0, "the metrics table")
+
+
+async def _reviewing(pilot):
+    detail = pilot.app.screen.query_one("#detail")
+    await _until(pilot, lambda: "samples" in str(detail.render()), "the review summary")
+
+
+@pytest.mark.parametrize("size", SIZES, ids=size_ids)
+def test_runs_table_keeps_profile_cut_and_status_visible(tmp_path, size):
+    runs = tmp_path / "runs"
+    make_batch(runs, bad_last="aborted")
+    asyncio.run(_runs_table(runs, size))
+
+
+async def _runs_table(runs, size):
+    app = _offline(runs, "runs")
+    async with app.run_test(size=size) as pilot:
+        await _runs_listed(pilot)
+        table = app.screen.query_one("#runs", DataTable)
+        columns = table.ordered_columns
+        assert [str(c.label) for c in columns[:3]] == ["Profile", "Cut", "Status"]
+        shown = sum(c.get_render_width(table) for c in columns[:3])
+        assert shown <= table.size.width, (shown, table.size.width)
+        rows = [table.get_row_at(i) for i in range(table.row_count)]
+        assert [r[:3] for r in rows] == [["A-bumps", "1", "ok ✓"],
+                                         ["A-bumps", "2", "aborted ✓ override"]]
+
+
+@pytest.mark.parametrize("size", SIZES, ids=size_ids)
+def test_runs_snapshot(snap_compare, tmp_path, size):
+    runs = tmp_path / "runs"
+    make_batch(runs, bad_last="aborted")
+    assert snap_compare(_offline(runs, "runs"), terminal_size=size, run_before=_runs_listed)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=size_ids)
+def test_compare_opens_a_finished_batch(snap_compare, tmp_path, size):
+    runs = tmp_path / "runs"
+    make_batch(runs)
+    assert snap_compare(_offline(runs, "compare"), terminal_size=size, run_before=_compared)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=size_ids)
+def test_compare_plot_has_a_key_with_the_estimate(snap_compare, tmp_path, size):
+    runs = tmp_path / "runs"
+    make_batch(runs)
+
+    async def plotted(pilot):
+        await _compared(pilot)
+        key = str(pilot.app.screen.query_one("#cmp-key").render())
+        assert "cut 1" in key and "cut 2" in key and "estimate" in key
+        await pilot.press("p")
+
+    assert snap_compare(_offline(runs, "compare"), terminal_size=size, run_before=plotted)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=size_ids)
+def test_resumed_bad_cut_review(snap_compare, tmp_path, size):
+    """An aborted cut resumed in review: its curve, its summary and why it does not count."""
+    runs = tmp_path / "runs"
+    runner = make_batch(runs, bad_last="aborted", decide_last=False)
+    app = _offline(runs, "batch", plan=runner.plan)
+
+    async def resumed(pilot):
+        await pilot.press("enter")  # the plan on screen was started before: Enter resumes it
+        await _reviewing(pilot)
+        prompt = str(pilot.app.screen.query_one("#prompt").render())
+        assert "not a good cut: the run is aborted" in prompt
+
+    assert snap_compare(app, terminal_size=size, run_before=resumed)
