@@ -37,6 +37,8 @@ async def _until(pilot, condition, what, timeout_s=120.0):
         await pilot.pause(0.05)
     raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what} "
                          f"(screen: {type(pilot.app.screen).__name__}; "
+                         f"phase: {pilot.app.runner and pilot.app.runner.phase}; "
+                         f"prompt: {_prompt(pilot.app) if hasattr(pilot.app.screen, 'refresh_view') else ''}; "
                          f"notifications: {[n.message for n in pilot.app._notifications]})")
 
 

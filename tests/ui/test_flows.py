@@ -113,7 +113,7 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("enter")  # write the report
         await _until(pilot, lambda: app.last_report is not None, timeout_s=30, what="the report")
         assert app.last_report.exists()
-        assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
+        assert app.last_report.name in str(app.screen.query_one("#report-text").render())  # shortened path
 
         await pilot.press("4")  # Runs: the three cuts and the retaken recording
         table = app.screen.query_one("#runs")

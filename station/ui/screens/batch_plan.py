@@ -7,6 +7,7 @@ from pathlib import Path
 from station.errors import StationError
 from station.ui.dialogs.batch_picker import BatchPicker
 from station.ui.dialogs.message import TextDialog
+from station.ui.widgets.paths import short_path
 from station.workflow.plan import BatchPlan, ProfileSpec, SideSpec, load_plan, next_label, save_plan
 from station.workflow.runner import BatchRunner
 
@@ -51,7 +52,8 @@ class PlanActions:
         if moved:
             self.notify(
                 f"{len(moved)} recording(s) cut short by the interruption kept in "
-                f"{self.app.runner.batch_dir / 'interrupted'}; those cuts will be measured again.",
+                f"{short_path(self.app.runner.batch_dir / 'interrupted', 50)}; those cuts will be "
+                "measured again.",
                 title="Batch resumed", timeout=10,
             )
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 from textual import work
@@ -183,15 +182,14 @@ class CompareScreen(StationScreen):
         self.query_one("#cmp-flags", Static).update(
             "\n".join(f"⚑ {f}" for f in flags) if flags else "No flags: the cuts agree."
         )
-        # the estimate first (under the cuts), and a key that names every curve
+        # the estimate first (under the cuts); the key line above names every curve (plotext's
+        # legend box would hide the start of the stroke)
         series = estimate_series(summary.estimate) if summary.estimate is not None else []
-        if series:
-            series[0] = replace(series[0], label="estimate")
         key = []
         for i, cut in enumerate(summary.cuts):
             color = CUT_COLORS[i % len(CUT_COLORS)]
             series.append(
-                Series(np.asarray(cut.press.d_mm), np.asarray(cut.press.force_n), cut.label, color)
+                Series(np.asarray(cut.press.d_mm), np.asarray(cut.press.force_n), "", color)
             )
             key.append(f"[{color}]━ {cut.label}[/]")
         if summary.estimate is not None:

@@ -11,6 +11,7 @@ from textual.containers import Horizontal
 from textual.widgets import OptionList, Static
 from textual.widgets.option_list import Option
 
+from station.ui.widgets.paths import short_path
 from station.ui.screens.base import StationScreen
 
 
@@ -94,10 +95,10 @@ class ReportScreen(StationScreen):
             if runner is not None and runner.batch_dir == batch_dir:
                 done, total = runner.progress
                 lines.append(f"{done} of {total} cuts measured.")
-            lines += [f"Runs in {batch_dir.resolve()}", "",
+            lines += ["Runs in", f"  {short_path(batch_dir, 40)}", "",
                       "Enter or g writes its report: HTML with the figures, CSV tables beside it."]
         if self.app.last_report is not None:
-            lines += ["", f"[b]Report:[/b] {self.app.last_report}",
+            lines += ["", "[b]Report:[/b]", f"  {short_path(self.app.last_report, 40)}",
                       "Open it in a browser; it needs no network."]
         if extra:
             lines += ["", extra]
@@ -121,4 +122,4 @@ class ReportScreen(StationScreen):
             self.app.call_from_thread(self.refresh_text)
         self.app.last_report = path
         self.app.call_from_thread(self.refresh_text)
-        self.app.call_from_thread(self.notify, f"Report written: {path}", title="Report")
+        self.app.call_from_thread(self.notify, f"Report written: {short_path(path, 60)}", title="Report")

@@ -14,6 +14,7 @@ from textual.widgets import DataTable, Input, Static
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
+from station.ui.widgets.paths import short_path
 from station.ui.widgets.traces import MEASURED_KEY, PRESS_COLOR, RELEASE_COLOR
 
 
@@ -134,7 +135,7 @@ class RunsScreen(StationScreen):
         elif rec is not None:
             lines.append(f"[b]batch[/b]: {rec.status.value}")
         lines.append(f"[b]samples[/b]: {len(data)}")
-        lines.append(f"[b]file[/b]: {short_path(run.path, self.app.runs_dir)}")
+        lines.append(f"[b]file[/b]: {short_path(run.path, 36)}")
         self.query_one("#run-meta", Static).update("\n".join(lines))
 
     def action_note(self) -> None:
@@ -177,14 +178,6 @@ def run_status_text(info, rec=None) -> str:
     if info.path.parent.name == "retaken":
         text += " retaken"
     return text
-
-
-def short_path(path: Path, root: Path) -> str:
-    """``path`` relative to the runs folder when it is inside it (short, no mid-word wrap)."""
-    try:
-        return str(Path(path).resolve().relative_to(Path(root).resolve().parent))
-    except ValueError:
-        return str(path)
 
 
 def _mask(values, keep):
