@@ -25,7 +25,7 @@ def _app(runs_dir, plan=None) -> StationApp:
 
 
 def _plan():
-    plan = demo_plan(cuts=2, cycles=4, name="goodcuts")
+    plan = demo_plan(cuts=2, cycles=2, name="goodcuts")
     return plan.with_changes(profiles=plan.profiles[:1])
 
 

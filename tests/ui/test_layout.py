@@ -66,6 +66,13 @@ async def _runs_table(runs, size):
         rows = [table.get_row_at(i) for i in range(table.row_count)]
         assert [r[:3] for r in rows] == [["A-bumps", "1", "ok ✓"],
                                          ["A-bumps", "2", "aborted ✓ override"]]
+        table.move_cursor(row=1)
+        await pilot.press("enter")  # open the overridden run: its metadata says why it counts
+        meta = app.screen.query_one("#run-meta")
+        await _until(pilot, lambda: "override" in str(meta.render()), "the run's metadata")
+        text = str(meta.render())
+        assert "kept by override (aborted run): the sample broke; kept to show it" in text
+        assert "tester" in text
 
 
 @pytest.mark.parametrize("size", SIZES, ids=size_ids)
