@@ -18,10 +18,22 @@ from station.workflow.runner import STATE_FILE, Phase
 from station.workflow.virtual import HEADLESS_PACE, VirtualBench
 
 
+class _App(StationApp):
+    """The app, keeping every notification it showed (they expire on screen)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.told: list[str] = []
+
+    def notify(self, message, *args, **kwargs) -> None:
+        self.told.append(str(message))
+        super().notify(message, *args, **kwargs)
+
+
 def _app(runs_dir, plan=None) -> StationApp:
     virtual = VirtualBench(seed=2, time_scale=3.0, pace=HEADLESS_PACE)
     bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=1.5)
-    return StationApp(bench, plan=plan, start="batch")
+    return _App(bench, plan=plan, start="batch")
 
 
 def _plan():
@@ -39,7 +51,7 @@ async def _until(pilot, condition, what, timeout_s=120.0):
                          f"(screen: {type(pilot.app.screen).__name__}; "
                          f"phase: {pilot.app.runner and pilot.app.runner.phase}; "
                          f"prompt: {_prompt(pilot.app) if hasattr(pilot.app.screen, 'refresh_view') else ''}; "
-                         f"notifications: {[n.message for n in pilot.app._notifications]})")
+                         f"told: {pilot.app.told})")
 
 
 def _prompt(app) -> str:

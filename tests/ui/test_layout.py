@@ -117,3 +117,22 @@ def test_resumed_bad_cut_review(snap_compare, tmp_path, size):
         assert "not a good cut: the run is aborted" in prompt
 
     assert snap_compare(app, terminal_size=size, run_before=resumed)
+
+
+def test_one_precision_per_row():
+    from station.ui.screens.compare import _fmt, row_decimals
+
+    decimals = row_decimals([2.5, 2.52, None, 2.51])
+    assert [_fmt(v, decimals) for v in (2.5, 2.52, None)] == ["2.50", "2.52", "–"]
+    assert row_decimals([10.0, 9.96]) == 1
+    assert row_decimals([-0.009, -0.0104]) == 4
+    assert row_decimals([0.0, 0.0]) == 2
+
+
+def test_long_paths_are_shortened_whole():
+    from station.ui.widgets.paths import short_path
+
+    long = "/var/lab/station-data/2026/runs/week-12/A-bumps_cut1_20261218T235732Z.h5"
+    text = short_path(long, 40)
+    assert text.endswith("/A-bumps_cut1_20261218T235732Z.h5") and text.startswith("/var/…/")
+    assert short_path("/var/lab/x.h5", 40) == "/var/lab/x.h5"
