@@ -7,8 +7,10 @@ from __future__ import annotations
 import asyncio
 import json
 import time
+from pathlib import Path
 
 from station.storage.reader import load_run
+import station.ui.app as app_module
 from station.ui.app import StationApp
 from station.ui.dialogs.batch_picker import BatchPicker
 from station.ui.dialogs.message import ConfirmDialog, TextDialog
@@ -20,6 +22,8 @@ from station.workflow.virtual import HEADLESS_PACE, VirtualBench
 
 class _App(StationApp):
     """The app, keeping every notification it showed (they expire on screen)."""
+
+    CSS_PATH = str(Path(app_module.__file__).with_name("app.tcss"))  # relative to the app
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)

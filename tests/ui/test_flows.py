@@ -42,7 +42,8 @@ def _reviewing(app) -> bool:
     screen = app.screen
     return (
         app.runner is not None and app.runner.phase is Phase.REVIEW
-        and "Enter accepts" in str(screen.query_one("#prompt").render())
+        and any(w in str(screen.query_one("#prompt").render())
+                for w in ("Enter accepts", "not a good cut"))  # a bad cut: Enter retakes
     )
 
 
