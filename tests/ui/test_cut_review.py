@@ -33,6 +33,11 @@ class _App(StationApp):
         self.told.append(str(message))
         super().notify(message, *args, **kwargs)
 
+    def on_worker_state_changed(self, event) -> None:
+        if event.state.name in ("ERROR", "CANCELLED"):
+            self.told.append(f"worker {event.worker.name} {event.state.name}: {event.worker.error!r}")
+        super().on_worker_state_changed(event)
+
 
 def _app(runs_dir, plan=None) -> StationApp:
     virtual = VirtualBench(seed=2, time_scale=3.0, pace=HEADLESS_PACE)
@@ -80,6 +85,7 @@ async def _flow(runs):
     app = _app(runs, plan=_plan())
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, "the rig to connect")
+        await _until(pilot, lambda: app.bench.readout().rate_sps > 0, "the rig's samples")
         await pilot.press("enter")  # tare + record cut 1
         await _until(pilot, lambda: app.bench.recording, "the recording to start")
         await pilot.press("q")
@@ -97,6 +103,7 @@ async def _flow(runs):
     app = _app(runs)  # reopened with no plan: u offers the interrupted batch
     async with app.run_test(size=(80, 24)) as pilot:
         await _until(pilot, lambda: app.bench.connected, "the rig to connect")
+        await _until(pilot, lambda: app.bench.readout().rate_sps > 0, "the rig's samples")
         await pilot.press("u")
         await _until(pilot, lambda: isinstance(app.screen, BatchPicker), "the batch picker")
         assert "goodcuts" in str(app.screen.query_one("#batches").get_option_at_index(0).prompt)
