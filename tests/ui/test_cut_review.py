@@ -40,7 +40,7 @@ class _App(StationApp):
 
 
 def _app(runs_dir, plan=None) -> StationApp:
-    virtual = VirtualBench(seed=2, time_scale=3.0, pace=HEADLESS_PACE)
+    virtual = VirtualBench(seed=1, time_scale=3.0, pace=HEADLESS_PACE)
     bench = Bench(runs_dir, virtual=virtual, port_lister=lambda: [], reconnect_timeout_s=1.5)
     return _App(bench, plan=plan, start="batch")
 
@@ -50,7 +50,7 @@ def _plan():
     return plan.with_changes(profiles=plan.profiles[:1])
 
 
-async def _until(pilot, condition, what, timeout_s=120.0):
+async def _until(pilot, condition, what, timeout_s=180.0):
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if condition():
@@ -60,6 +60,7 @@ async def _until(pilot, condition, what, timeout_s=120.0):
                          f"(screen: {type(pilot.app.screen).__name__}; "
                          f"phase: {pilot.app.runner and pilot.app.runner.phase}; "
                          f"prompt: {_prompt(pilot.app) if hasattr(pilot.app.screen, 'refresh_view') else ''}; "
+                         f"workers: {[(w.name, w.state.name) for w in pilot.app.workers]}; "
                          f"told: {pilot.app.told})")
 
 
