@@ -39,7 +39,9 @@ async def _runs_listed(pilot):
 
 async def _compared(pilot):
     table = pilot.app.screen.query_one("#cmp-table", DataTable)
-    await _until(pilot, lambda: table.row_count > 0, "the metrics table")
+    title = pilot.app.screen.query_one("#cmp-title")
+    await _until(pilot, lambda: table.row_count > 0 and "computing" not in str(title.render()),
+                 "the metrics table")
 
 
 async def _reviewing(pilot):
