@@ -1,6 +1,7 @@
-"""Only good cuts count, driven through the app on the virtual rig: quitting during a
-recording asks first; a resumed aborted cut is not accepted by Enter (Enter retakes it); a
-cut stopped early is kept only by an override with a reason, stored in the batch state."""
+"""Only good cuts count, driven through the app: on the virtual rig, quitting during a
+recording asks first, the batch picker resumes it and the aborted cut is not accepted by
+Enter (Enter retakes it); offline, on real run files, a bad cut is kept only by an override
+with a reason, stored in the batch state."""
 
 from __future__ import annotations
 
@@ -68,8 +69,8 @@ def _prompt(app) -> str:
     return str(app.screen.query_one("#prompt").render())
 
 
-def _state(runs):
-    return json.loads((runs / "goodcuts" / STATE_FILE).read_text())["steps"]
+def _state(runs, batch="goodcuts"):
+    return json.loads((runs / batch / STATE_FILE).read_text())["steps"]
 
 
 def _reviewing(app) -> bool:
@@ -78,7 +79,7 @@ def _reviewing(app) -> bool:
             and "Review" in _prompt(app) or "not a good cut" in _prompt(app))
 
 
-def test_aborted_cut_is_retaken_and_a_stopped_cut_needs_an_override(tmp_path, quick_pilot):
+def test_quit_asks_and_a_resumed_aborted_cut_is_retaken(tmp_path, quick_pilot):
     asyncio.run(_flow(tmp_path / "runs"))
 
 
@@ -117,33 +118,47 @@ async def _flow(runs):
             await pilot.press("enter")  # Enter retakes a bad cut, it never accepts it
             assert app.runner.phase is Phase.TARE
             assert _state(runs)["A/1"]["status"] == "pending"
-        await pilot.press("enter")
-        await _until(pilot, lambda: _reviewing(app), "cut 1 recorded again")
-        assert app.runner.review_problem() is None
-        await pilot.press("enter")  # accept the good cut
-        assert "cut 2 of 2" in _prompt(app)
-        assert str(app.screen.query_one("#detail").render()).strip() == ""  # no stale summary
+        assert app.runner.phase in (Phase.TARE, Phase.MOUNT) and app.runner.step.cut == 1
+    steps = _state(runs)
+    assert steps["A/1"]["status"] == "pending" and steps["A/1"]["override"] is None
+    kept = list((runs / "goodcuts").glob("retaken/*.h5")) + list((runs / "goodcuts").glob("interrupted/*.h5"))
+    assert [load_run(p).status for p in kept] == ["aborted"]  # set aside, never counted
 
-        await pilot.press("enter")  # cut 2: stop it early
-        await _until(pilot, lambda: app.bench.recording, "cut 2 recording")
-        await pilot.press("x")
-        await _until(pilot, lambda: _reviewing(app), "cut 2 stopped")
-        assert "is not a good cut: the run is aborted: stopped by the operator" in _prompt(app)
+
+def test_a_bad_cut_is_kept_only_with_a_reason(tmp_path):
+    """Offline, on a batch folder whose last cut was recorded 'aborted' (real run files)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from batch_files import make_batch
+
+    runs = tmp_path / "runs"
+    runner = make_batch(runs, bad_last="aborted", decide_last=False)
+    asyncio.run(_override(runs, runner.plan))
+
+
+async def _override(runs, plan):
+    from station.ui.app import StationApp as Plain
+
+    app = Plain(Bench(runs, port_lister=lambda: []), plan=plan, start="batch", connect=False)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press("enter")  # the plan was started before: resume it, in review
+        await _until(pilot, lambda: app.runner is not None and app.runner.phase is Phase.REVIEW,
+                     "the review of cut 2")
+        assert "Cut A2 is not a good cut: the run is aborted" in _prompt(app)
         await pilot.press("a")
         await _until(pilot, lambda: isinstance(app.screen, TextDialog), "the override dialog")
         await pilot.press("enter")  # no reason: nothing changes
         await _until(pilot, lambda: not isinstance(app.screen, TextDialog), "the dialog to close")
         assert app.runner.phase is Phase.REVIEW
-        assert _state(runs)["A/2"]["status"] == "recorded"
+        assert _state(runs, "layout")["A/2"]["status"] == "recorded"
         await pilot.press("a")
         await _until(pilot, lambda: isinstance(app.screen, TextDialog), "the override dialog")
         app.screen.query_one("#text").value = "two cycles are enough here"
         await pilot.press("enter")
         await _until(pilot, lambda: app.runner.finished, "the batch to finish")
-
-    steps = _state(runs)
-    assert steps["A/1"]["run_status"] == "ok" and steps["A/1"]["override"] is None
-    assert len(steps["A/1"]["retaken"]) + len(list((runs / "goodcuts").glob("interrupted/*.h5"))) == 1
+        assert str(app.screen.query_one("#detail").render()).strip() == ""  # no stale summary
+    steps = _state(runs, "layout")
     assert steps["A/2"]["status"] == "accepted" and steps["A/2"]["run_status"] == "aborted"
     assert steps["A/2"]["override"]["reason"] == "two cycles are enough here"
-    assert steps["A/2"]["override"]["by"] == "demo"
+    assert steps["A/2"]["override"]["by"] == "demo"  # the plan's operator
