@@ -24,12 +24,6 @@ class StationScreen(Screen):
     def compose_body(self) -> ComposeResult:
         yield from ()
 
-    def on_worker_state_changed(self, event) -> None:
-        """A screen's worker that failed is shown like the app's own (StateChanged does not
-        bubble: without this, an error in a screen's worker, a refused tare, went unseen)."""
-        if event.state.name == "ERROR":
-            self.app.show_error(event.worker.error)
-
     def on_screen_resume(self) -> None:
         """Screens override this to refresh when shown again (call super)."""
 
