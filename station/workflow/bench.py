@@ -496,6 +496,11 @@ class Bench:
 
         return on_rows
 
+    @property
+    def recording(self) -> bool:
+        """A run is being recorded now (quitting would cut it short)."""
+        return self._acq is not None
+
     def recording_state(self) -> tuple[str, str]:
         """(state, message) of the recording in progress ("reconnecting", ...), else ("", "")."""
         acq = self._acq

@@ -58,7 +58,8 @@ def _reviewing(app) -> bool:
     screen = app.screen
     return (
         app.runner is not None and app.runner.phase is Phase.REVIEW
-        and "Enter accepts" in str(screen.query_one("#prompt").render())
+        and any(w in str(screen.query_one("#prompt").render())
+                for w in ("Enter accepts", "not a good cut"))  # a bad cut: Enter retakes
     )
 
 
@@ -130,7 +131,7 @@ async def _test_one_profile_batch_with_retake_flag_and_report(tmp_path):
         await pilot.press("enter")  # write the report
         await _until(pilot, lambda: app.last_report is not None, timeout_s=60, what="the report")
         assert app.last_report.exists()
-        assert str(app.last_report) in str(app.screen.query_one("#report-text").render())
+        assert app.last_report.name in str(app.screen.query_one("#report-text").render())  # shortened path
 
         await pilot.press("4")  # Runs: the three cuts and the retaken recording
         await _until(pilot, lambda: _shows(app, "#runs") and app.screen.query_one("#runs").row_count == 4,
