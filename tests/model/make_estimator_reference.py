@@ -23,7 +23,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE.parent / "data" / "estimator_reference.npz"
-FIXTURES = sorted((HERE.parent / "data" / "sandbox").glob("fixture_*.json"))
+FIXTURES = sorted((HERE.parent / "data" / "reference").glob("fixture_*.json"))
 STEPS_MM = (0.2, 0.05, 0.01)
 
 
