@@ -17,8 +17,9 @@ CORE = [
 ]
 
 
-#: firmware files that are programs for the board, not modules the host imports
-FIRMWARE_PROGRAMS = {"boot", "code"}
+#: the one firmware module the host imports; the others are the board's program (code.py,
+#: boot.py and what they import: supervisor, busio ... exist only on the board or the virtual rig)
+FIRMWARE_HOST_MODULES = {"station.firmware.protocol"}
 
 
 def _submodules(package: str) -> list[str]:
@@ -31,8 +32,8 @@ def _submodules(package: str) -> list[str]:
     names = [package]
     for info in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=package + ".",
                                       onerror=lambda name: names.append(name)):
-        if package == "station.firmware" and info.name.rsplit(".", 1)[-1] in FIRMWARE_PROGRAMS:
-            continue  # the board's programs: importing one on the host would run it
+        if package == "station.firmware" and info.name not in FIRMWARE_HOST_MODULES:
+            continue  # the board's program: importing it on the host would run it
         if info.name.startswith("station.sim.hostmods."):
             continue  # CircuitPython stand-ins executed per virtual board, never imported
         names.append(info.name)
