@@ -17,6 +17,7 @@ from typing import NoReturn, Sequence
 
 from station import __version__
 from station.errors import StationError, UsageError
+from station.textsafe import printable
 
 #: command name -> (module under station.cli, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -90,7 +91,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(rest)
         return int(module.run(args) or 0)
     except StationError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {printable(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
@@ -106,7 +107,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if os.environ.get("STATION_DEBUG"):
             raise
         print(
-            f"error: internal error ({type(exc).__name__}: {exc}); "
+            f"error: internal error ({type(exc).__name__}: {printable(exc)}); "
             "rerun with STATION_DEBUG=1 for the traceback and report it",
             file=sys.stderr,
         )

@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -62,7 +63,7 @@ def human(d: dict) -> str:
     for fa in d.get("force_at", []):
         f = "—" if fa["force_n"] is None else f"{fa['force_n']:.3f} N"
         lines.append(f"  force at {fa['disp_mm']:g} mm  {f}")
-    return "\n".join(lines)
+    return "\n".join(map(printable, lines))
 
 
 def run(args: argparse.Namespace) -> int:

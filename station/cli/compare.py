@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 SUMMARY_KEYS = ("rmse_n", "rmse_rel", "max_err_n", "gain", "offset_n", "peak_meas_n", "peak_est_n",
                 "hysteresis_meas_nmm", "hysteresis_est_nmm", "sticking_overlap_mm")
@@ -61,7 +62,7 @@ def human(c, path: Path) -> str:
     lines.append(f"  sticking measured {_fmt_ranges(c.sticking_meas_mm)}, estimated "
                  f"{_fmt_ranges(c.sticking_est_mm)}")
     lines += [f"  warning: {w}" for w in c.warnings]
-    return "\n".join(lines)
+    return "\n".join(map(printable, lines))
 
 
 def run(args: argparse.Namespace) -> int:

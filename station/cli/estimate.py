@@ -22,6 +22,7 @@ from station.cli._mechanism_args import (
     spring_table_from_args,
 )
 from station.errors import UsageError
+from station.textsafe import csv_cell, printable
 
 FORMATS = ("json", "csv", "plot")
 
@@ -124,10 +125,10 @@ def run(args: argparse.Namespace) -> int:
         print(text)
         for est in estimates:
             peak = int(est.forward_n.argmax())
-            print(f"{est.name}: peak {est.forward_n[peak]:.3f} N at {est.d_mm[peak]:.1f} mm ({est.mode}, "
+            print(f"{printable(est.name)}: peak {est.forward_n[peak]:.3f} N at {est.d_mm[peak]:.1f} mm ({est.mode}, "
                   f"k_side {est.k_side_n_per_mm:.4f} N/mm, friction {est.friction:g})")
             for w in est.warnings:
-                print(f"  warning: {w}")
+                print(printable(f"  warning: {w}"))
     return 0
 
 
@@ -140,7 +141,7 @@ def _write_csv(estimates, out) -> None:
     w.writerow(cols)
     for est in estimates:
         for i, d in enumerate(est.d_mm):
-            row = [est.name, est.mode, f"{d:.6g}", f"{est.forward_n[i]:.9g}", f"{est.reverse_n[i]:.9g}", f"{est.base_n[i]:.9g}", est.status[i]]
+            row = [csv_cell(est.name), est.mode, f"{d:.6g}", f"{est.forward_n[i]:.9g}", f"{est.reverse_n[i]:.9g}", f"{est.base_n[i]:.9g}", est.status[i]]
             for s in side_names:
                 side = est.sides.get(s)
                 if side is None:

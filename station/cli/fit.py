@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 
 def _range(text: str) -> tuple[float, float]:
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         fac = "—" if f.factor is None else f"{f.factor:.4f}"
         fea_s = "—" if f.fea_slope_n_per_mm is None else f"{f.fea_slope_n_per_mm:.4f}"
         rng = f"{f.range_mm[0]:.2f}–{f.range_mm[1]:.2f}"
-        print(f"{f.label[:24]:<24} {((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
+        print(f"{printable(f.label)[:24]:<24} {printable((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
               f"{f.residual_rms_n:>8.4f} {f.onset_mm:>7.3f} {rng:>13} {fea_s:>7} {fac:>7}")
         print(f"{'':<24}   k {f.k_n_per_mm:.4f} ± {f.k_se_n_per_mm:.4f} N/mm (standard error)"
               + "".join(f"; {d.direction} {d.k_n_per_mm:.4f} ± {d.k_se_n_per_mm:.4f}" for d in f.directions))

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from station.textsafe import printable
+
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("dir", nargs="?", help="folder (recursive; default: the configured runs folder)")
@@ -19,10 +21,10 @@ def run(args: argparse.Namespace) -> int:
         return _recover_one(folder)
     results = recover(folder)
     if not results:
-        print(f"nothing to recover under {folder}")
+        print(printable(f"nothing to recover under {folder}"))
         return 0
     for r in results:
-        print(f"{r.action:10} {r.path}: {r.detail}")
+        print(printable(f"{r.action:10} {r.path}: {r.detail}"))
     return 1 if any(r.action == "failed" for r in results) else 0
 
 
@@ -34,8 +36,8 @@ def _recover_one(path: Path) -> int:
     if not is_open_for_write(path):
         with open_run_file(path):  # RunFormatError / StorageError when not a readable run
             pass
-        print(f"nothing to recover: {path} was closed properly")
+        print(printable(f"nothing to recover: {path} was closed properly"))
         return 0
     result = recover_file(path)
-    print(f"{result.action:10} {result.path}: {result.detail}")
+    print(printable(f"{result.action:10} {result.path}: {result.detail}"))
     return 1 if result.action == "failed" else 0

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+from station.textsafe import printable
+
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("batch_dir", metavar="BATCH_DIR", help="folder of the batch's run files (e.g. runs/demo)")
@@ -44,13 +46,13 @@ def run(args: argparse.Namespace) -> int:
     print(f"batch {res.data.name}: {len(s.profiles)} profile(s), {s.n_cuts} cut(s), "
           f"{sum(len(f.fits) for f in res.data.springs)} spring sample(s), {len(s.flags)} flag(s)")
     for f in s.flags:
-        print(f"  flag: {f}")
+        print(printable(f"  flag: {f}"))
     for sk in res.data.skipped:
-        print(f"  not included: {sk}")
-    print(f"CSV tables: {', '.join(p.name for p in res.csvs)}")
+        print(printable(f"  not included: {sk}"))
+    print(printable(f"CSV tables: {', '.join(p.name for p in res.csvs)}"))
     if res.spring_table:
-        print(f"lab spring table: {res.spring_table}")
+        print(printable(f"lab spring table: {res.spring_table}"))
     if res.pdf:
-        print(f"PDF: {res.pdf}")
-    print(res.html)
+        print(printable(f"PDF: {res.pdf}"))
+    print(printable(res.html))
     return 0

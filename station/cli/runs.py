@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -37,9 +38,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     header = ("batch", "sample", "cut", "status", "samples", "start (UTC)", "file")
     table = [header] + [
+        tuple(map(printable, row)) for row in (
         (i.batch, i.sample + (" [flag]" if i.flagged else ""), str(i.cut), i.status,
          str(i.n_samples), i.start_time[:19].replace("T", " "), _rel(i.path, folder))
-        for i in infos
+        for i in infos)
     ]
     widths = [max(len(row[k]) for row in table) for k in range(len(header))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in table]

@@ -8,6 +8,7 @@ import shutil
 import sys
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 _HEADLINE = ("sample", "cut", "batch", "operator", "rig", "source", "status", "status_reason",
              "start_time", "end_time", "n_samples", "cycles", "station_version", "note")
@@ -37,30 +38,33 @@ def run(args: argparse.Namespace) -> int:
     for key in _HEADLINE:
         value = meta.get(key)
         if value not in (None, ""):
-            print(f"{key:16} {value}")
+            print(f"{key:16} {printable(value)}")
     if meta.get("flagged"):
         print(f"{'flagged':16} yes")
     wire = meta.get("wire", {})
-    print(f"{'wire':16} " + ", ".join(f"{k} {v}" for k, v in wire.items()))
-    print(f"{'recorded on':16} {rig_label(meta)}")
+    print(f"{'wire':16} " + printable(", ".join(f"{k} {v}" for k, v in wire.items())))
+    print(f"{'recorded on':16} {printable(rig_label(meta))}")
     if meta.get("firmware"):
-        print(f"{'firmware':16} {firmware_label(meta['firmware'])}")
+        print(f"{'firmware':16} {printable(firmware_label(meta['firmware']))}")
     cal = meta.get("calibration") or {}
     if cal:
         f, d = cal.get("force", {}), cal.get("displacement", {})
-        print(f"{'force cal':16} {f.get('sensor')}: {f.get('slope_n_per_v')} N/V + {f.get('intercept_n')} N "
-              f"({f.get('method')}, {f.get('date')}), tare {cal.get('tare_n', 0):.4g} N")
-        print(f"{'displacement cal':16} {d.get('sensor')}: {d.get('slope_mm')} mm x ratio + {d.get('offset_mm')} mm "
-              f"({d.get('method')}, {d.get('date')})")
+        print(f"{'force cal':16} " + printable(
+            f"{f.get('sensor')}: {f.get('slope_n_per_v')} N/V + {f.get('intercept_n')} N "
+            f"({f.get('method')}, {f.get('date')}), tare {cal.get('tare_n', 0):.4g} N"))
+        print(f"{'displacement cal':16} " + printable(
+            f"{d.get('sensor')}: {d.get('slope_mm')} mm x ratio + {d.get('offset_mm')} mm "
+            f"({d.get('method')}, {d.get('date')})"))
     if run_.spring:
-        print(f"{'spring':16} " + ", ".join(f"{k}={v}" for k, v in run_.spring.items()))
+        print(f"{'spring':16} " + printable(", ".join(f"{k}={v}" for k, v in run_.spring.items())))
     if run_.mechanism is not None:
         m = run_.mechanism
-        print(f"{'mechanism':16} {m.label} ({m.sides}, base spring {'on' if m.base_spring else 'off'}, "
-              f"side T {m.side_thickness_mm} mm, travel {m.travel_mm} mm)")
+        print(f"{'mechanism':16} " + printable(
+            f"{m.label} ({m.sides}, base spring {'on' if m.base_spring else 'off'}, "
+            f"side T {m.side_thickness_mm} mm, travel {m.travel_mm} mm)"))
     if len(run_.events):
         for ev in run_.events.itertuples():
-            print(f"{'event':16} {ev.kind}: {ev.detail}")
+            print(f"{'event':16} {printable(ev.kind)}: {printable(ev.detail)}")
     if args.no_plot:
         return 0
     data = run_.data
@@ -69,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     width = args.width or shutil.get_terminal_size((100, 24)).columns
     text = render_plot(data, width=width, height=args.height,
-                       title=f"{meta.get('sample')} cut {meta.get('cut')} ({meta.get('status')})")
+                       title=f"{printable(meta.get('sample'))} cut {meta.get('cut')} ({meta.get('status')})")
     if not sys.stdout.isatty():
         from station.reports.terminal import uncolorize
 

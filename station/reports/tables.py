@@ -13,10 +13,14 @@ from typing import Any, Iterable, Sequence
 
 from station.model.batch import METRICS, ProfileSummary
 from station.reports.collect import BatchData
+from station.textsafe import csv_cell
 
 
 def cell(value: Any) -> Any:
-    """A CSV cell: None/NaN become empty; floats keep 6 significant digits."""
+    """A table cell: None/NaN become empty; floats keep 6 significant digits.
+
+    (The CSV files also pass text through :func:`station.textsafe.csv_cell`.)
+    """
     if value is None:
         return ""
     if isinstance(value, bool):
@@ -40,7 +44,7 @@ def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]]) 
         w = csv.writer(fh)
         w.writerow(header)
         for r in rows:
-            w.writerow([cell(v) for v in r])
+            w.writerow([csv_cell(cell(v)) for v in r])
     return path
 
 

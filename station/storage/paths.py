@@ -16,9 +16,10 @@ def safe_id(text: str, *, fallback: str = "unnamed") -> str:
     """``text`` reduced to a file-name-safe ID that cannot leave its folder.
 
     Only letters, digits, ``.``, ``_`` and ``-`` survive (runs of anything else become
-    one ``_``); leading dots are dropped so ``..`` and hidden names cannot appear.
+    one ``_``); leading dots are dropped so ``..`` and hidden names cannot appear, and leading
+    dashes so a name is never read as an option by a command it is passed to.
     """
-    cleaned = _UNSAFE.sub("_", str(text)).lstrip("._")[:MAX_ID_CHARS].rstrip("_")
+    cleaned = _UNSAFE.sub("_", str(text)).lstrip("._-")[:MAX_ID_CHARS].rstrip("_")
     return cleaned or fallback
 
 

@@ -66,7 +66,7 @@ async def _runs_table(runs, size):
         shown = sum(c.get_render_width(table) for c in columns[:3])
         assert shown <= table.size.width, (shown, table.size.width)
         rows = [table.get_row_at(i) for i in range(table.row_count)]
-        assert [r[:3] for r in rows] == [["A-bumps", "1", "ok ✓"],
+        assert [[str(c) for c in r[:3]] for r in rows] == [["A-bumps", "1", "ok ✓"],
                                          ["A-bumps", "2", "aborted ✓ override"]]
         table.move_cursor(row=1)
         await pilot.press("enter")  # open the overridden run: its metadata says why it counts

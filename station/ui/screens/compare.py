@@ -14,6 +14,7 @@ from textual.widgets import DataTable, Static
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
 from station.ui.widgets.traces import ESTIMATE_COLORS, estimate_series
+from station.ui.text import cell, markup
 
 CUT_COLORS = ("cyan", "magenta", "blue+", "green+", "red+")
 
@@ -158,7 +159,7 @@ class CompareScreen(StationScreen):
 
     def _show(self, batch, summary) -> None:
         self.query_one("#cmp-title", Static).update(
-            f"{batch.plan.name} · profile {summary.name}: {summary.n_cuts} cuts vs estimate"
+            f"{markup(batch.plan.name)} · profile {markup(summary.name)}: {summary.n_cuts} cuts vs estimate"
         )
         table = self.query_one("#cmp-table", DataTable)
         table.clear(columns=True)
@@ -175,7 +176,7 @@ class CompareScreen(StationScreen):
             ))
         # the metric names whole, with their units (never cut to a fixed width)
         table.add_column("Metric", width=max([len(r[0]) for r in rows] + [6]))
-        table.add_columns(*(c.label for c in summary.cuts), "mean", "CV (%)")
+        table.add_columns(*(cell(c.label) for c in summary.cuts), "mean", "CV (%)")
         for row in rows:
             table.add_row(*row)
         flags = list(summary.flags) + [d.message for d in summary.deviations]
@@ -191,7 +192,7 @@ class CompareScreen(StationScreen):
             series.append(
                 Series(np.asarray(cut.press.d_mm), np.asarray(cut.press.force_n), "", color)
             )
-            key.append(f"[{color}]━ {cut.label}[/]")
+            key.append(f"[{color}]━ {markup(cut.label)}[/]")
         if summary.estimate is not None:
             key.append(f"[{ESTIMATE_COLORS[0]}]•••[/] [{ESTIMATE_COLORS[1]}]•••[/] estimate")
         self.query_one("#cmp-key", Static).update(

@@ -16,6 +16,7 @@ from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
 from station.ui.widgets.paths import short_path
 from station.ui.widgets.traces import MEASURED_KEY, PRESS_COLOR, RELEASE_COLOR
+from station.ui.text import cell, markup
 
 
 class RunsScreen(StationScreen):
@@ -85,7 +86,7 @@ class RunsScreen(StationScreen):
             status = run_status_text(info, self._decisions.get(info.path.resolve()))
             text = f"{info.batch} {info.sample} {status} {info.path.name}".lower()
             if all(w in text for w in words):
-                table.add_row(info.sample, str(info.cut or ""), status, info.batch,
+                table.add_row(cell(info.sample), str(info.cut or ""), cell(status), cell(info.batch),
                               str(info.n_samples), key=str(info.path))
         if not table.row_count:
             self.query_one("#run-meta", Static).update(
@@ -131,19 +132,19 @@ class RunsScreen(StationScreen):
         meta = run.meta
         keys = ("sample", "cut", "batch", "operator", "status", "status_reason", "start_time",
                 "end_time", "note", "flagged")
-        lines = [f"[b]{k}[/b]: {meta.get(k, '')}" for k in keys if meta.get(k, "") not in ("", None)]
+        lines = [f"[b]{k}[/b]: {markup(meta.get(k, ''))}" for k in keys if meta.get(k, "") not in ("", None)]
         wire = {k: v for k, v in meta.items() if k in ("frames", "corrupt", "missing", "gaps", "resets")}
         if wire:
             lines.append("[b]wire[/b]: " + json.dumps(wire))
         rec = self._decisions.get(run.path.resolve())
         if rec is not None and rec.override is not None:
             o = rec.override
-            lines.append(f"[b]batch[/b]: kept by override ({o.run_status} run): {o.reason} "
-                         f"— {o.by}, {o.at}")
+            lines.append(f"[b]batch[/b]: kept by override ({o.run_status} run): {markup(o.reason)} "
+                         f"— {markup(o.by)}, {o.at}")
         elif rec is not None:
             lines.append(f"[b]batch[/b]: {rec.status.value}")
         lines.append(f"[b]samples[/b]: {len(data)}")
-        lines.append(f"[b]file[/b]: {short_path(run.path, 36)}")
+        lines.append(f"[b]file[/b]: {markup(short_path(run.path, 36))}")
         self.query_one("#run-meta", Static).update("\n".join(lines))
 
     def action_note(self) -> None:

@@ -14,6 +14,7 @@ from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot
 from station.ui.widgets.traces import trace_series
+from station.ui.text import cell
 from station.workflow.springs import SAMPLES_PER_VARIANT, SpringVariant
 
 
@@ -59,7 +60,7 @@ class SpringsScreen(StationScreen):
         table.clear()
         for fit in self.fits:
             factor = "–" if fit.factor is None else f"{fit.factor:.3f}"
-            table.add_row(fit.label, f"{fit.k_n_per_mm:.3f}", f"{fit.r2:.4f}", factor)
+            table.add_row(cell(fit.label), f"{fit.k_n_per_mm:.3f}", f"{fit.r2:.4f}", factor)
         summary = self.query_one("#spring-summary", Static)
         try:
             fea = self.variant.fea_slope_n_per_mm()

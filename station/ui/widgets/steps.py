@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from textual.widgets import DataTable
 
+from station.ui.text import cell
 from station.workflow.runner import Phase, StepStatus
 
 STATUS_MARK = {
@@ -37,6 +38,6 @@ class StepTable(DataTable):
             status = STATUS_MARK[runner.record(step).status] if runner else "·"
             if runner and runner.step == step and (recording or runner.phase is Phase.RECORD):
                 status = "● rec"
-            self.add_row(f"{step.label}{step.cut}", spec.name[:12], status, key=step.key)
+            self.add_row(f"{step.label}{step.cut}", cell(spec.name[:12]), status, key=step.key)
         if runner is not None and runner.step is not None:
             self.move_cursor(row=self.get_row_index(runner.step.key))
