@@ -4,7 +4,10 @@ Each subcommand lives in its own module ``station.cli.<module>``, which defines
 ``configure(parser)`` (add arguments) and ``run(args) -> int``. Only the module of the
 command being run is imported, so ``station estimate`` does not pay for Textual or h5py.
 
-Every :class:`~station.errors.StationError` becomes one line on stderr and exit code 2.
+Every :class:`~station.errors.StationError` becomes one line on stderr and exit code 2, and so
+does what bad input makes Python raise before a command can name it (an ``OSError`` for a path
+the system refuses, text that is not UTF-8, nesting too deep to parse); integer options are
+range-checked as they are parsed.
 """
 
 from __future__ import annotations
@@ -42,8 +45,25 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: Integers a command accepts: what fits the 64-bit fields they end up in (HDF5 attributes,
+#: NumPy arrays); a larger one is refused as input instead of overflowing later.
+INT_MIN, INT_MAX = -(2**63), 2**63 - 1
+
+
+def _int(text: str) -> int:
+    value = int(text)  # ValueError: argparse's "invalid int value"
+    if not INT_MIN <= value <= INT_MAX:
+        raise argparse.ArgumentTypeError(f"{text[:24]}{'…' if len(text) > 24 else ''} is out of range")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one-line StationErrors instead of usage dumps."""
+    """An ArgumentParser whose errors are one-line StationErrors instead of usage dumps, and
+    whose ``type=int`` arguments are range-checked (:func:`_int`)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("type", int, _int)  # groups share the registry, so every int argument
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(f"{self.prog}: {message} (see --help)")
@@ -103,6 +123,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         return 0
+    except OSError as exc:
+        # a path the command was given that the system refuses (read-only, missing, /proc ...)
+        if os.environ.get("STATION_DEBUG"):
+            raise
+        print(f"error: {printable(_os_error_line(exc))}", file=sys.stderr)
+        return 2
+    except (UnicodeDecodeError, RecursionError) as exc:
+        # input that is not text, or nested deeper than a parser recurses
+        if os.environ.get("STATION_DEBUG"):
+            raise
+        what = "not UTF-8 text" if isinstance(exc, UnicodeDecodeError) else "nested too deeply"
+        print(f"error: the input is {what} ({printable(exc)})", file=sys.stderr)
+        return 2
     except Exception as exc:  # noqa: BLE001 - the last line of defence against tracebacks
         if os.environ.get("STATION_DEBUG"):
             raise
@@ -112,3 +145,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
+
+
+def _os_error_line(exc: OSError) -> str:
+    """``cannot use PATH: Read-only file system`` from an OSError (both paths when it has two)."""
+    why = exc.strerror or str(exc)
+    if exc.filename is None:
+        return why
+    paths = f"{exc.filename}" + (f" -> {exc.filename2}" if exc.filename2 is not None else "")
+    return f"cannot use {paths}: {why}"

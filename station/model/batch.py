@@ -9,7 +9,6 @@ tolerance band around the estimate or a golden curve. Rules are in ``docs/analys
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -398,14 +397,9 @@ def load_limits(path: str | Path) -> dict[str, Limits]:
     file does not cover get :func:`default_limits` (see ``docs/reports.md``).
     """
     p = Path(path)
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise AnalysisError(f"cannot read limits file {p}: {exc.strerror or exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise AnalysisError(f"limits file {p} is not JSON: {exc.msg} at line {exc.lineno}") from exc
-    except (UnicodeDecodeError, RecursionError):
-        raise AnalysisError(f"limits file {p} is not UTF-8 JSON of a sane depth") from None
+    from station.model.jsonfile import load_json
+
+    doc = load_json(p, what="limits file", error=AnalysisError)
     if not isinstance(doc, dict):
         raise AnalysisError(f"limits file {p}: expected a JSON object")
     unknown = set(doc) - {"default", "profiles", "comment"}

@@ -553,7 +553,10 @@ def parse_fea_csv(text: str, *, source: str = "fea") -> FEACurve:
     head = text[:2000]
     semicolons = head.count(";") > head.count(",") // 2 and head.count(";") > 0
     delimiter = ";" if semicolons else ("\t" if head.count("\t") > head.count(",") else ",")
-    rows = list(csv.reader(io.StringIO(text), delimiter=delimiter))
+    try:
+        rows = list(csv.reader(io.StringIO(text), delimiter=delimiter))
+    except csv.Error as exc:  # e.g. a "cell" longer than the csv module's field limit
+        raise AnalysisError(f"{source}: not an FEA table ({exc})") from None
     if semicolons:  # European exports: semicolons between cells, decimal commas inside them
         rows = [[c.replace(",", ".") for c in r] for r in rows]
     for h, row in enumerate(rows):

@@ -185,14 +185,9 @@ def load_profile(path: str | os.PathLike[str], *, length_mm: float | None = DEFA
         return load_svg_profile(path, length_mm=length_mm)
     if suffix != ".json":
         raise ProfileError(f"{path}: unknown profile format {suffix or '(no suffix)'!r}; use .json or .svg")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ProfileError(f"cannot read profile {path}: {exc.strerror or exc}") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ProfileError(f"{path}: not valid JSON ({exc.msg}, line {exc.lineno})") from exc
+    from station.model.jsonfile import load_json
+
+    data = load_json(path, what="profile", error=ProfileError)
     if isinstance(data, list):
         data = {"points": data}
     elif isinstance(data, Mapping) and "points" not in data and "profiles" in data:
@@ -216,7 +211,7 @@ def load_sandbox_spring(path: str | os.PathLike[str]) -> bool | None:
         return None
     try:
         value = json.loads(path.read_text(encoding="utf-8")).get("spring_enabled")
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError, AttributeError, RecursionError):
         return None
     return value if isinstance(value, bool) else None
 
@@ -232,7 +227,7 @@ def load_sandbox_right(path: str | os.PathLike[str], *, length_mm: float | None 
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         points = data["profiles"]["right"]["points_us"]
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):
         return None
     if points is None:
         return None

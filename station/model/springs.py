@@ -219,14 +219,9 @@ def save_table(table: SpringTable, path: str | os.PathLike[str]) -> Path:
 def load_table(path: str | os.PathLike[str]) -> SpringTable:
     """Read a spring table written by :func:`save_table`."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SpringTableError(f"cannot read spring table {path}: {exc.strerror or exc}") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise SpringTableError(f"{path} is not valid JSON: {exc.msg} (line {exc.lineno})") from exc
+    from station.model.jsonfile import load_json
+
+    data = load_json(path, what="spring table", error=SpringTableError)
     try:
         return SpringTable.from_dict(data)
     except SpringTableError as exc:

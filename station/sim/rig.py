@@ -114,10 +114,16 @@ class PtyLink:
         self._recent.clear()
         self.slave_path = os.ttyname(slave)
         tmp = self.link_path.with_name(self.link_path.name + ".new")
-        if tmp.is_symlink() or tmp.exists():
-            tmp.unlink()
-        os.symlink(self.slave_path, tmp)
-        os.replace(tmp, self.link_path)
+        try:
+            if tmp.is_symlink() or tmp.exists():
+                tmp.unlink()
+            os.symlink(self.slave_path, tmp)
+            os.replace(tmp, self.link_path)
+        except OSError as exc:
+            for fd in (master, slave):  # not close(): the link path is not ours to remove
+                os.close(fd)
+            self.master = self.slave = -1
+            raise SimulationError(f"cannot create the link {self.link_path}: {exc.strerror or exc}") from exc
 
     def close(self) -> None:
         self._mark_unread()

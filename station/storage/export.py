@@ -58,7 +58,10 @@ def export_csv(run_path: str | Path, out_path: str | Path | None = None, *, over
     except OSError as exc:
         raise StorageError(f"cannot write {target}: {exc.strerror or exc}") from exc
     finally:
-        tmp.unlink(missing_ok=True)
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:  # a read-only folder refuses even this; the write's error is the one to tell
+            pass
     return target
 
 

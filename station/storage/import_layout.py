@@ -89,10 +89,13 @@ def table_rows(text: str, delimiter: str) -> tuple[list[list[str]], list[int]]:
     reader = csv.reader(lines, delimiter=delimiter)
     rows, line_nos = [], []
     start = 1
-    for row in reader:
-        rows.append(row)
-        line_nos.append(start)
-        start = reader.line_num + 1
+    try:
+        for row in reader:
+            rows.append(row)
+            line_nos.append(start)
+            start = reader.line_num + 1
+    except csv.Error as exc:  # e.g. a "cell" longer than the csv module's field limit
+        raise ImportFormatError(f"not a table: line {start}: {exc}") from None
     return rows, line_nos
 
 

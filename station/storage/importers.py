@@ -306,7 +306,10 @@ def parse_fd_csv(path: str | Path, opts: ImportOptions = ImportOptions()) -> Imp
     text, encoding = read_text(path)
     lines = text.splitlines()
     delim = sniff_delimiter(lines)
-    rows, line_nos = table_rows(text, delim)
+    try:
+        rows, line_nos = table_rows(text, delim)
+    except ImportFormatError as exc:
+        raise ImportFormatError(f"{path}: {exc}") from None
     decimal_comma = uses_decimal_comma(rows, delim)
     try:
         lay = find_layout(rows, data_block_start(rows, decimal_comma), opts, decimal_comma)

@@ -85,7 +85,7 @@ def test_a_limits_file_overrides_the_default_per_profile(batch_dir, tmp_path, ca
     ('{"default": {"tolerance_rel": "ten"}}', "must be a number"),
     ('{"defaults": {}}', "unknown top-level keys: defaults"),
     ('{"profiles": [1, 2]}', "profiles must be an object"),
-    ("{not json", "is not JSON"),
+    ("{not json", "is not valid JSON"),
 ])
 def test_bad_limits_files_are_one_line_errors(batch_dir, tmp_path, capsys, content, message):
     limits = tmp_path / "limits.json"
