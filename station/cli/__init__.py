@@ -147,6 +147,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+def report_skipped(skipped: Sequence[str]) -> int:
+    """Print each file a command had to leave out as one ``error:`` line on stderr; the exit
+    code: 2 when any was left out (the others' results are printed), else 0."""
+    for line in skipped:
+        print(f"error: {printable(line)}", file=sys.stderr)
+    return 2 if skipped else 0
+
+
 def _os_error_line(exc: OSError) -> str:
     """``cannot use PATH: Read-only file system`` from an OSError (both paths when it has two)."""
     why = exc.strerror or str(exc)

@@ -72,10 +72,13 @@ def run(args: argparse.Namespace) -> int:
     for d in args.at:
         if not d >= 0:
             raise UsageError(f"--at must be a displacement >= 0 mm, got {d:g}")
-    runs = load_runs(args.run)
+    from station.cli import report_skipped
+
+    skipped: list[str] = []
+    runs = load_runs(args.run, skipped=skipped)
     results = [result_dict(r, analyze_run(r), args.at) for r in runs]
     if args.json:
         print(json.dumps(results[0] if len(results) == 1 else {"n_runs": len(results), "runs": results}))
-        return 0
-    print("\n\n".join(human(d) for d in results))
-    return 0
+    else:
+        print("\n\n".join(human(d) for d in results))
+    return report_skipped(skipped)

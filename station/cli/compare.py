@@ -74,14 +74,17 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"no such profile file: {args.profile}")
     jnd = JND(weber=args.weber, floor_n=args.jnd_floor)
     table = load_table(args.spring_table) if args.spring_table else None
-    runs = load_runs(args.run)
+    from station.cli import report_skipped
+
+    skipped: list[str] = []
+    runs = load_runs(args.run, skipped=skipped)
     results = [(r, compare_run(r, profile_path=args.profile, mode=args.mode, jnd=jnd, table=table)) for r in runs]
     if not args.json:
         for i, (r, c) in enumerate(results):
             if i:
                 print()
             print(human(c, Path(r.path)))
-        return 0
+        return report_skipped(skipped)
     per_run = [{"file": str(r.path), **c.to_dict()} for r, c in results]
     out = dict(per_run[0]) if len(per_run) == 1 else {"name": "mean of runs"}
     if len(per_run) > 1:
@@ -91,4 +94,4 @@ def run(args: argparse.Namespace) -> int:
         out["perceptible"] = any(d["perceptible"] for d in per_run)
     out.update(mode=args.mode, n_runs=len(per_run), runs=per_run)
     print(json.dumps(finite_or_none(out)))
-    return 0
+    return report_skipped(skipped)

@@ -73,7 +73,10 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and not v > 0:
             raise UsageError(f"--{name} must be positive, got {v:g}")
     fea = load_fea_csv(args.fea) if args.fea else None
-    runs = [_override_spec(r, args) for r in load_runs(args.run)]
+    from station.cli import report_skipped
+
+    skipped: list[str] = []
+    runs = [_override_spec(r, args) for r in load_runs(args.run, skipped=skipped)]
     fits, infos = [], []
     for r in runs:
         fit, info = fit_run(r, kind=args.kind, fea=fea, fea_slope_n_per_mm=args.fea_slope,
@@ -108,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.json:
         print(json.dumps(finite_or_none(out)))
-        return 0
+        return report_skipped(skipped)
     print(f"{'sample':<24} {'variant':<16} {'k (N/mm)':>9} {'R²':>8} {'RMS (N)':>8} {'onset':>7} "
           f"{'range (mm)':>13} {'FEA':>7} {'factor':>7}")
     for f, i in zip(fits, infos):
@@ -133,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
               "for the FEA slope (give --thickness/--width or --fea-slope)")
     if table_path:
         print(f"lab spring table written: {table_path}")
-    return 0
+    return report_skipped(skipped)
 
 
 def _write_table(path: Path, kind: str, fits, infos) -> Path:

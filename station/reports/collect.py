@@ -65,19 +65,37 @@ def run_label(run: Any) -> str:
     return f"{sample} cut {cut}" if cut not in (None, "", 0) else sample
 
 
-def load_runs(paths: Sequence[str | Path]) -> list[Any]:
-    """Load run files; a missing file or a file that is not a run is a one-line error."""
+def load_runs(paths: Sequence[str | Path], *, skipped: list[str] | None = None) -> list[Any]:
+    """Load run files; a missing file or a file that is not a run is a one-line error.
+
+    With a ``skipped`` list, a file that cannot be read is appended to it as one line (which
+    file, what is wrong) and the others load; only when none loads is the first one raised.
+    """
     from station.storage import load_run
 
-    runs = []
+    runs, errors = [], []
     for p in paths:
         path = Path(p)
-        if not path.exists():
-            raise AnalysisError(f"no such run file: {path}")
-        if path.is_dir():
-            raise AnalysisError(f"{path} is a folder, not a run file")
-        runs.append(load_run(path))
+        try:
+            if not path.exists():
+                raise AnalysisError(f"no such run file: {path}")
+            if path.is_dir():
+                raise AnalysisError(f"{path} is a folder, not a run file")
+            runs.append(load_run(path))
+        except StationError as exc:
+            if skipped is None:
+                raise
+            errors.append(exc)
+            skipped.append(_named(path, exc))
+    if errors and not runs:
+        raise errors[0]
     return runs
+
+
+def _named(path: Path, exc: Exception) -> str:
+    """``exc`` as one line that names ``path`` (once)."""
+    text = str(exc)
+    return text if path.name in text else f"{path.name}: {text}"
 
 
 # -------------------------------------------------------------------------------------------
@@ -311,6 +329,8 @@ class BatchData:
     """Files that could not be read or analysed, each with the reason."""
     estimator: str = ""
     """How the estimates were made (mode and spring table), for the provenance."""
+    unreadable: tuple[str, ...] = ()
+    """The files of :attr:`skipped` that are not readable runs (damaged, truncated, foreign)."""
 
 
 def _profile_key(run: Any) -> str:
@@ -377,7 +397,8 @@ def collect_batch(
         try:
             runs.append(load_run(p))
         except StationError as exc:
-            skipped.append(f"{p.name}: {exc}")
+            skipped.append(_named(p, exc))
+    unreadable = tuple(skipped)
     if not runs:
         batches = sorted(d.name for d in root.iterdir() if d.is_dir() and any(d.glob("*.h5")))
         hint = f"; its sub-folders are batches: {', '.join(batches[:8])}" if batches else ""
@@ -456,6 +477,7 @@ def collect_batch(
         profile_runs=profile_runs,
         springs=tuple(families),
         skipped=tuple(skipped),
+        unreadable=unreadable,
         estimator=f"built-in estimator, {mode} mode; spring coefficients: "
         + ("paper Tables 1-2" if table is None else
            f"{getattr(table, 'source', 'lab')} table"

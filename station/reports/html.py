@@ -209,6 +209,7 @@ def provenance_pairs(data: BatchData) -> list[tuple[str, str]]:
         ("Folder", f"<code>{esc(data.folder)}</code>"),
         ("Run files", f"{len(data.runs)} ("
          + ", ".join(f"{n} {esc(s)}" for s, n in sorted(statuses.items())) + ")"),
+        *([("Files skipped", join(data.unreadable))] if data.unreadable else []),
         ("Measured", join([f"{starts[0]} to {ends[-1] if ends else '…'}"] if starts else [])),
         ("Operators", join(_distinct(m.get("operator") for m in metas))),
         ("Station versions", join(_distinct(m.get("station_version") for m in metas))),

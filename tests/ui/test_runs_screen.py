@@ -60,3 +60,28 @@ async def _test_the_runs_screen_lists_again_on_return(tmp_path):
         await _until(pilot, lambda: len(_rows(app)) == 2 and any("⚑" in r[2] for r in _rows(app)),
                      what="both runs listed, the first one flagged")
         assert sorted(r[0] for r in _rows(app)) == ["first", "second"]
+
+
+def test_a_damaged_run_is_listed_unreadable_and_opens_as_one_line(tmp_path):
+    asyncio.run(_test_a_damaged_run_is_listed_unreadable(tmp_path))
+
+
+async def _test_a_damaged_run_is_listed_unreadable(tmp_path):
+    runs = tmp_path / "runs"
+    good = _write(runs, "good")
+    damaged = good.with_name("damaged.h5")
+    damaged.write_bytes(good.read_bytes()[: good.stat().st_size // 2])  # truncated
+    app = StationApp(Bench(runs, port_lister=lambda: []), plan=demo_plan(), start="batch", connect=False)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.press("4")
+        await _until(pilot, lambda: type(app.screen).__name__ == "RunsScreen" and len(_rows(app)) == 2,
+                     what="both files listed")
+        rows = {r[0]: r for r in _rows(app)}
+        assert rows["good"][2] == "ok" and rows["damaged"][2] == "unreadable", rows
+        table = app.screen.query_one("#runs")
+        table.move_cursor(row=table.get_row_index(str(damaged)))
+        table.focus()
+        await pilot.press("enter")
+        meta = app.screen.query_one("#run-meta")
+        await _until(pilot, lambda: "cannot be shown" in str(meta.render()), "the damaged file's diagnosis")
+        assert "damaged.h5" in str(meta.render())

@@ -11,12 +11,13 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import DataTable, Input, Static
 
+from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
+from station.ui.text import cell, markup
 from station.ui.widgets.paths import short_path
 from station.ui.widgets.traces import MEASURED_KEY, PRESS_COLOR, RELEASE_COLOR
-from station.ui.text import cell, markup
 
 
 class RunsScreen(StationScreen):
@@ -115,8 +116,19 @@ class RunsScreen(StationScreen):
     def open_run(self, path: Path) -> None:
         from station.storage.reader import load_run
 
-        run = load_run(path)
+        try:
+            run = load_run(path)
+        except StationError as exc:  # a damaged file: said where the run would be shown
+            self.app.call_from_thread(self._show_unreadable, path, exc)
+            return
         self.app.call_from_thread(self._show, run)
+
+    def _show_unreadable(self, path: Path, exc: StationError) -> None:
+        self._open = None
+        self.query_one("#run-plot", FDPlot).show([], title=path.name)
+        self.query_one("#run-meta", Static).update(
+            f"[b]{markup(path.name)}[/b] cannot be shown: {markup(exc)}"
+        )
 
     def _show(self, run) -> None:
         self._open = run.path
