@@ -1,7 +1,7 @@
 import importlib
 import sys
 
-NAMES = ("estimator", "runs", "decode", "compare", "report", "rig", "demo", "firmware", "storage")
+NAMES = ("estimator", "runs", "decode", "compare", "report", "rig", "demo", "firmware", "storage", "crashloss")
 
 
 def main(argv: list[str]) -> int:
