@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -62,7 +63,7 @@ def human(d: dict) -> str:
     for fa in d.get("force_at", []):
         f = "—" if fa["force_n"] is None else f"{fa['force_n']:.3f} N"
         lines.append(f"  force at {fa['disp_mm']:g} mm  {f}")
-    return "\n".join(lines)
+    return "\n".join(map(printable, lines))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -71,10 +72,13 @@ def run(args: argparse.Namespace) -> int:
     for d in args.at:
         if not d >= 0:
             raise UsageError(f"--at must be a displacement >= 0 mm, got {d:g}")
-    runs = load_runs(args.run)
+    from station.cli import report_skipped
+
+    skipped: list[str] = []
+    runs = load_runs(args.run, skipped=skipped)
     results = [result_dict(r, analyze_run(r), args.at) for r in runs]
     if args.json:
         print(json.dumps(results[0] if len(results) == 1 else {"n_runs": len(results), "runs": results}))
-        return 0
-    print("\n\n".join(human(d) for d in results))
-    return 0
+    else:
+        print("\n\n".join(human(d) for d in results))
+    return report_skipped(skipped)

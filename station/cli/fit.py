@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from station.errors import UsageError
+from station.textsafe import printable
 
 
 def _range(text: str) -> tuple[float, float]:
@@ -72,7 +73,10 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and not v > 0:
             raise UsageError(f"--{name} must be positive, got {v:g}")
     fea = load_fea_csv(args.fea) if args.fea else None
-    runs = [_override_spec(r, args) for r in load_runs(args.run)]
+    from station.cli import report_skipped
+
+    skipped: list[str] = []
+    runs = [_override_spec(r, args) for r in load_runs(args.run, skipped=skipped)]
     fits, infos = [], []
     for r in runs:
         fit, info = fit_run(r, kind=args.kind, fea=fea, fea_slope_n_per_mm=args.fea_slope,
@@ -107,14 +111,14 @@ def run(args: argparse.Namespace) -> int:
     }
     if args.json:
         print(json.dumps(finite_or_none(out)))
-        return 0
+        return report_skipped(skipped)
     print(f"{'sample':<24} {'variant':<16} {'k (N/mm)':>9} {'R²':>8} {'RMS (N)':>8} {'onset':>7} "
           f"{'range (mm)':>13} {'FEA':>7} {'factor':>7}")
     for f, i in zip(fits, infos):
         fac = "—" if f.factor is None else f"{f.factor:.4f}"
         fea_s = "—" if f.fea_slope_n_per_mm is None else f"{f.fea_slope_n_per_mm:.4f}"
         rng = f"{f.range_mm[0]:.2f}–{f.range_mm[1]:.2f}"
-        print(f"{f.label[:24]:<24} {((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
+        print(f"{printable(f.label)[:24]:<24} {printable((i.variant + ('*' if i.assumed else '')) if i else '—')[:16]:<16} {f.k_n_per_mm:>9.4f} {f.r2:>8.5f} "
               f"{f.residual_rms_n:>8.4f} {f.onset_mm:>7.3f} {rng:>13} {fea_s:>7} {fac:>7}")
         print(f"{'':<24}   k {f.k_n_per_mm:.4f} ± {f.k_se_n_per_mm:.4f} N/mm (standard error)"
               + "".join(f"; {d.direction} {d.k_n_per_mm:.4f} ± {d.k_se_n_per_mm:.4f}" for d in f.directions))
@@ -132,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
               "for the FEA slope (give --thickness/--width or --fea-slope)")
     if table_path:
         print(f"lab spring table written: {table_path}")
-    return 0
+    return report_skipped(skipped)
 
 
 def _write_table(path: Path, kind: str, fits, infos) -> Path:

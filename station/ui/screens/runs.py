@@ -11,9 +11,11 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import DataTable, Input, Static
 
+from station.errors import StationError
 from station.ui.dialogs.message import TextDialog
 from station.ui.screens.base import StationScreen
 from station.ui.widgets.fdplot import FDPlot, Series
+from station.ui.text import cell, markup
 from station.ui.widgets.paths import short_path
 from station.ui.widgets.traces import MEASURED_KEY, PRESS_COLOR, RELEASE_COLOR
 
@@ -85,7 +87,7 @@ class RunsScreen(StationScreen):
             status = run_status_text(info, self._decisions.get(info.path.resolve()))
             text = f"{info.batch} {info.sample} {status} {info.path.name}".lower()
             if all(w in text for w in words):
-                table.add_row(info.sample, str(info.cut or ""), status, info.batch,
+                table.add_row(cell(info.sample), str(info.cut or ""), cell(status), cell(info.batch),
                               str(info.n_samples), key=str(info.path))
         if not table.row_count:
             self.query_one("#run-meta", Static).update(
@@ -114,8 +116,19 @@ class RunsScreen(StationScreen):
     def open_run(self, path: Path) -> None:
         from station.storage.reader import load_run
 
-        run = load_run(path)
+        try:
+            run = load_run(path)
+        except StationError as exc:  # a damaged file: said where the run would be shown
+            self.app.call_from_thread(self._show_unreadable, path, exc)
+            return
         self.app.call_from_thread(self._show, run)
+
+    def _show_unreadable(self, path: Path, exc: StationError) -> None:
+        self._open = None
+        self.query_one("#run-plot", FDPlot).show([], title=path.name)
+        self.query_one("#run-meta", Static).update(
+            f"[b]{markup(path.name)}[/b] cannot be shown: {markup(exc)}"
+        )
 
     def _show(self, run) -> None:
         self._open = run.path
@@ -131,19 +144,19 @@ class RunsScreen(StationScreen):
         meta = run.meta
         keys = ("sample", "cut", "batch", "operator", "status", "status_reason", "start_time",
                 "end_time", "note", "flagged")
-        lines = [f"[b]{k}[/b]: {meta.get(k, '')}" for k in keys if meta.get(k, "") not in ("", None)]
+        lines = [f"[b]{k}[/b]: {markup(meta.get(k, ''))}" for k in keys if meta.get(k, "") not in ("", None)]
         wire = {k: v for k, v in meta.items() if k in ("frames", "corrupt", "missing", "gaps", "resets")}
         if wire:
             lines.append("[b]wire[/b]: " + json.dumps(wire))
         rec = self._decisions.get(run.path.resolve())
         if rec is not None and rec.override is not None:
             o = rec.override
-            lines.append(f"[b]batch[/b]: kept by override ({o.run_status} run): {o.reason} "
-                         f"— {o.by}, {o.at}")
+            lines.append(f"[b]batch[/b]: kept by override ({o.run_status} run): {markup(o.reason)} "
+                         f"— {markup(o.by)}, {o.at}")
         elif rec is not None:
             lines.append(f"[b]batch[/b]: {rec.status.value}")
         lines.append(f"[b]samples[/b]: {len(data)}")
-        lines.append(f"[b]file[/b]: {short_path(run.path, 36)}")
+        lines.append(f"[b]file[/b]: {markup(short_path(run.path, 36))}")
         self.query_one("#run-meta", Static).update("\n".join(lines))
 
     def action_note(self) -> None:
