@@ -72,7 +72,7 @@ def test_golden_curve_limits_without_an_estimate(tmp_path):
 def test_bad_limits_are_one_line_errors(tmp_path):
     p = tmp_path / "l.json"
     p.write_text("{nope")
-    with pytest.raises(AnalysisError, match="not JSON"):
+    with pytest.raises(AnalysisError, match="not valid JSON"):
         load_limits(p)
     p.write_text(json.dumps({"default": {"tolerance": 1}}))
     with pytest.raises(AnalysisError, match="unknown keys"):
