@@ -5,6 +5,7 @@ from __future__ import annotations
 from textual.app import ComposeResult
 from textual.screen import Screen
 from textual.widgets import Footer
+from textual.worker import Worker, WorkerState
 
 from station.ui.widgets.navbar import NavBar
 from station.ui.widgets.status import RigStatus
@@ -23,6 +24,12 @@ class StationScreen(Screen):
 
     def compose_body(self) -> ComposeResult:
         yield from ()
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        """A screen's worker that failed is shown like the app's own: Worker.StateChanged
+        does not bubble, so without this a refused tare on the Batch screen went unseen."""
+        if event.state is WorkerState.ERROR:
+            self.app.show_error(event.worker.error)
 
     def on_screen_resume(self) -> None:
         """Screens override this to refresh when shown again (call super)."""

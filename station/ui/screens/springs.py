@@ -150,5 +150,6 @@ class SpringsScreen(StationScreen):
         self.refresh_view()
 
     def on_worker_state_changed(self, event) -> None:
+        super().on_worker_state_changed(event)
         if event.worker.group == "spring" and event.worker.is_finished:
             self.refresh_bindings()
