@@ -392,10 +392,23 @@ def collect_batch(
         else:
             groups.setdefault(_profile_key(r), []).append(r)
 
+    decisions = batch_decisions(root)
     profiles, mechanisms, profile_runs = [], {}, {}
     for name in sorted(groups):
         members = sorted(groups[name], key=lambda r: (_cut_no(r) or 0, str(r.meta.get("start_time", ""))))
         labels = _unique_labels(members)
+        # Only good cuts count: a run that did not end "ok" is in the statistics only when the
+        # batch kept it by an explicit override; otherwise it is left out, with a note.
+        left_out = tuple(
+            _left_out_note(r, lab) for r, lab in zip(members, labels)
+            if not _counts(r, decisions.get(Path(r.path).name))
+        )
+        kept = [(r, lab) for r, lab in zip(members, labels) if _counts(r, decisions.get(Path(r.path).name))]
+        if not kept:
+            skipped.append(f"{name}: not analysed: no cut whose run ended ok or was kept by an override ("
+                           + "; ".join(left_out) + ")")
+            continue
+        members, labels = [r for r, _ in kept], [lab for _, lab in kept]
         cuts = []
         for r, lab in zip(members, labels):
             a = run_arrays(r)
@@ -413,7 +426,8 @@ def collect_batch(
         except StationError as exc:
             skipped.append(f"{name}: not analysed ({exc})")
             continue
-        notes = tuple(_run_flags(r, lab) for r, lab in zip(members, labels))
+        notes = tuple(_run_flags(r, lab, decisions.get(Path(r.path).name))
+                      for r, lab in zip(members, labels)) + left_out
         if mech is not None:
             ref = _mech_key(mech)
             odd = [lab for r, lab in zip(members, labels)
@@ -473,14 +487,82 @@ def _mech_key(mech: Any) -> str:
         return repr(mech)
 
 
-def _run_flags(run: Any, label: str) -> str:
-    """What the run file itself says a reader should know: a status other than ok, an
-    operator's flag or note."""
+#: the batch's decisions, kept beside its run files by the app's batch workflow
+BATCH_STATE_FILE = "batch-state.json"
+
+
+@dataclass(frozen=True)
+class CutDecision:
+    """What the batch decided about one run file (from ``batch-state.json``)."""
+
+    status: str
+    """"accepted", "flagged", "recorded" (not reviewed yet), ..."""
+    override_reason: str = ""
+    override_by: str = ""
+    override_at: str = ""
+    override_run_status: str = ""
+
+    @property
+    def overridden(self) -> bool:
+        return self.status in ("accepted", "flagged") and bool(self.override_reason.strip())
+
+
+def batch_decisions(folder: str | Path) -> dict[str, CutDecision]:
+    """Run file name -> the batch's decision about it, from the folder's batch state (empty
+    for a folder without one, e.g. runs recorded with ``station acquire``, or an unreadable one)."""
+    import json
+
+    try:
+        state = json.loads((Path(folder) / BATCH_STATE_FILE).read_text(encoding="utf-8"))
+        steps = dict(state.get("steps") or {})
+    except (OSError, ValueError, TypeError, AttributeError):
+        return {}
+    found = {}
+    for rec in steps.values():
+        if not isinstance(rec, dict) or not rec.get("run"):
+            continue
+        ov = rec.get("override") if isinstance(rec.get("override"), dict) else {}
+        found[Path(str(rec["run"])).name] = CutDecision(
+            str(rec.get("status", "")), str(ov.get("reason", "")), str(ov.get("by", "")),
+            str(ov.get("at", "")), str(ov.get("run_status", "")))
+    return found
+
+
+def _run_status(run: Any) -> tuple[str, str]:
+    return str(run.meta.get("status") or ""), str(run.meta.get("status_reason") or "")
+
+
+def _counts(run: Any, decision: CutDecision | None) -> bool:
+    """A cut counts in the statistics when its run ended "ok" (or stores no status: an
+    import), or when the batch kept it by an override."""
+    status, _ = _run_status(run)
+    return status in ("", "ok") or (decision is not None and decision.overridden)
+
+
+def _status_text(run: Any) -> str:
+    status, reason = _run_status(run)
+    return f"run status {status}" + (f" ({reason})" if reason else "")
+
+
+def _left_out_note(run: Any, label: str) -> str:
+    return (f"cut {label}: {_status_text(run)}: left out of the statistics (only good cuts count; "
+            "no override keeps it)")
+
+
+def _override_text(d: CutDecision) -> str:
+    who = " ".join(x for x in (f"by {d.override_by}" if d.override_by else "",
+                               f"at {d.override_at}" if d.override_at else "") if x)
+    return f'kept by override: "{d.override_reason.strip()}"' + (f" ({who})" if who else "")
+
+
+def _run_flags(run: Any, label: str, decision: CutDecision | None = None) -> str:
+    """What the run file itself says a reader should know: a status other than ok (and the
+    batch's override that kept it), an operator's flag or note."""
     parts = []
-    status = str(run.meta.get("status") or "")
+    status, _ = _run_status(run)
     if status and status != "ok":
-        reason = run.meta.get("status_reason") or ""
-        parts.append(f"run status {status}" + (f" ({reason})" if reason else ""))
+        parts.append(_status_text(run) + (f", {_override_text(decision)}, counted in the statistics"
+                                          if decision is not None and decision.overridden else ""))
     if run.meta.get("flagged"):
         parts.append("flagged by the operator")
     note = str(run.meta.get("note") or "").strip()

@@ -45,7 +45,8 @@ def cycles_of(travel_mm, cycles=2, speed_mm_s=5.0, rest_s=0.6):
 
 
 def write_run(runs_dir, *, sample, cut, batch, disp, force, direction, stroke, contact=None,
-              mechanism=None, rig="mechanism", spring=None, operator="tester"):
+              mechanism=None, rig="mechanism", spring=None, operator="tester", status="ok",
+              reason=""):
     rows = empty_rows(disp.size)
     rows["time_s"] = np.arange(disp.size) / RATE_SPS
     rows["seq"] = np.arange(disp.size)
@@ -59,8 +60,8 @@ def write_run(runs_dir, *, sample, cut, batch, disp, force, direction, stroke, c
                          mechanism=mechanism, rig=rig, spring=spring,
                          calibration={"force": {"sensor": "vernier-dfs", "method": "stock"}},
                          firmware=rig_identity(), source="rig:/dev/ttyACM0", durable=False)
-    with w:
-        w.append(rows)
+    w.append(rows)
+    w.close(status, reason)
     return w.path
 
 
