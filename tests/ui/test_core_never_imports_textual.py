@@ -19,6 +19,15 @@ CORE = [
 
 #: firmware files that are programs for the board, not modules the host imports
 FIRMWARE_PROGRAMS = {"boot", "code"}
+#: the one firmware module the host imports too (as station.firmware.protocol); the board's
+#: other modules import CircuitPython's (supervisor, board) and each other by top-level name
+HOST_FIRMWARE = {"protocol"}
+
+
+def _board_only() -> set[str]:
+    from station.firmware_install import board_modules
+
+    return FIRMWARE_PROGRAMS | (set(board_modules()) - HOST_FIRMWARE)
 
 
 def _submodules(package: str) -> list[str]:
@@ -31,8 +40,8 @@ def _submodules(package: str) -> list[str]:
     names = [package]
     for info in pkgutil.walk_packages(getattr(pkg, "__path__", []), prefix=package + ".",
                                       onerror=lambda name: names.append(name)):
-        if package == "station.firmware" and info.name.rsplit(".", 1)[-1] in FIRMWARE_PROGRAMS:
-            continue  # the board's programs: importing one on the host would run it
+        if package == "station.firmware" and info.name.rsplit(".", 1)[-1] in _board_only():
+            continue  # the board's programs and modules: they import CircuitPython's
         if info.name.startswith("station.sim.hostmods."):
             continue  # CircuitPython stand-ins executed per virtual board, never imported
         names.append(info.name)

@@ -59,4 +59,4 @@ async def _test_the_runs_screen_lists_again_on_return(tmp_path):
         await pilot.press("4")
         await _until(pilot, lambda: len(_rows(app)) == 2 and any("⚑" in r[2] for r in _rows(app)),
                      what="both runs listed, the first one flagged")
-        assert sorted(r[1] for r in _rows(app)) == ["first", "second"]
+        assert sorted(r[0] for r in _rows(app)) == ["first", "second"]  # the Profile column
