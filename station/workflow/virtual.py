@@ -4,9 +4,12 @@
 and, when the workflow mounts a sample, swaps in that cut's bench physics from
 :func:`station.sim.physics.make_source`: the N-th laser cut of the profile, at rest until the
 recording stores its first sample (:meth:`VirtualBench.start_hand`), then, after a short
-lead-in, pressed and released ``cycles`` times, then left at rest. Starting on the recording,
-not on the mount, keeps the whole of every cycle in the run however long the tare and the file
-creation take on a busy machine.
+lead-in, pressed and released until the recording has its cycles and stops (as a technician
+presses again when the station has not counted a press). Starting on the recording, not on the
+mount, keeps the whole of every cycle in the run however long the tare and the file creation
+take on a busy machine; pressing until the recording stops keeps a cycle that a starved process
+did not sample (the rig's clock is the wall's) from leaving the recording waiting for a press
+that never comes.
 """
 
 from __future__ import annotations
@@ -58,9 +61,10 @@ class VirtualBench:
         return self.rig.clock.now_s() if self.rig is not None else 0.0
 
     def mount_mechanism(self, mechanism, label: str, cut: int, cycles: int) -> None:
+        """``cycles`` is what the recording asks for; the hand goes on until it stops."""
         from station.sim.physics import make_source
 
-        self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=cycles,
+        self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=None,
                                 t0_s=None, **self.pace))
 
     def mount_spring(self, variant, sample: int, cycles: int = 3) -> None:
