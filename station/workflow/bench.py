@@ -473,6 +473,8 @@ class Bench:
         finally:
             self._last_trace = self._acq_trace(acq)
             self._acq = None
+            if self.virtual is not None:
+                self.virtual.let_go()  # the hand presses until the recording stops
         with self._lock:
             closing = self._closing
         if result.status != "ok" and not closing and not self._answers():

@@ -34,6 +34,7 @@ class VirtualBench:
     def __post_init__(self) -> None:
         self.rig = None
         self.pace = dict(self.pace or APP_PACE)
+        self._let_go = None
         self._source = None
         """What is mounted now (a hand waiting for :meth:`start_hand`, or a resting pose)."""
 
@@ -64,8 +65,20 @@ class VirtualBench:
         """``cycles`` is what the recording asks for; the hand goes on until it stops."""
         from station.sim.physics import make_source
 
-        self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=None,
-                                t0_s=None, **self.pace))
+        def mount() -> None:
+            self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=None,
+                                    t0_s=None, **self.pace))
+
+        mount()
+        self._let_go = mount
+
+    def let_go(self) -> None:
+        """The recording has stopped: the hand lets go, and the cut rests on the rig (mounted
+        again, at rest until :meth:`start_hand`), so the next tare sees no press."""
+        remount = self._let_go
+        if remount is not None and self.rig is not None:
+            remount()
+            self._let_go = remount
 
     def mount_spring(self, variant, sample: int, cycles: int = 3) -> None:
         from station.sim.physics import make_source
@@ -97,6 +110,7 @@ class VirtualBench:
         self._mount(RestingBench(sensors.force_to_volts(force_n), supply_v * ratio, supply_v))
 
     def _mount(self, source) -> None:
+        self._let_go = None
         if self.rig is None:
             self.start()
         self._source = source
