@@ -87,3 +87,21 @@ def test_a_profile_without_any_good_cut_is_named_not_analysed(tmp_path):
     assert [p.name for p in data.summary.profiles] == ["A"]
     (note,) = [s for s in data.skipped if s.startswith("B:")]
     assert "not analysed" in note and "run status failed (the rig was disconnected)" in note
+
+
+def test_the_html_and_the_pdf_show_the_override(tmp_path):
+    import html
+    import re
+
+    from test_reports_content import pdf_pages
+
+    from station.reports.build import build_report
+
+    paths = _profile_batch(tmp_path / "runs", [("ok", ""), ("aborted", "stopped by the operator after 1 cycles")])
+    _state(paths, {2: {"reason": "the sample broke", "by": "ada", "at": "2026-12-19T00:10:00+00:00",
+                       "run_status": "aborted"}})
+    res = build_report(paths[0].parent, tmp_path / "out", pdf=True)
+    page = html.unescape(res.html.read_text(encoding="utf-8"))
+    assert 'kept by override: "the sample broke" (by ada at 2026-12-19T00:10:00+00:00)' in page
+    text = re.sub(r"\s+", " ", " ".join(t for t, _, _ in pdf_pages(res.pdf)))
+    assert "the sample broke" in text and "by ada" in text
