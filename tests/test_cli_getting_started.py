@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from station.cli import main
+from station.firmware import protocol as wire
 
 sys.path.insert(0, str(Path(__file__).parent / "reports"))
 from report_runs import mechanism_batch  # noqa: E402
@@ -25,7 +26,8 @@ def test_show_prints_the_firmware_as_text_and_the_rig(tmp_path, capsys):
     run = mechanism_batch(tmp_path / "runs", samples=("A",), scales=(1.0,))[0]
     assert main(["show", str(run), "--no-plot"]) == 0
     lines = {ln[:16].strip(): ln[16:].strip() for ln in capsys.readouterr().out.splitlines()}
-    assert lines["firmware"] == "station-rig 1.0.0 (protocol 1) on trinket_m0, ads1115 at 0x48"
+    assert lines["firmware"] == (f"{wire.FIRMWARE_NAME} {wire.FIRMWARE_VERSION} (protocol "
+                                 f"{wire.PROTOCOL_VERSION}) on trinket_m0, ads1115 at 0x48")
     assert lines["recorded on"] == "physical rig"
 
 
