@@ -4,9 +4,12 @@
 and, when the workflow mounts a sample, swaps in that cut's bench physics from
 :func:`station.sim.physics.make_source`: the N-th laser cut of the profile, at rest until the
 recording stores its first sample (:meth:`VirtualBench.start_hand`), then, after a short
-lead-in, pressed and released ``cycles`` times, then left at rest. Starting on the recording,
-not on the mount, keeps the whole of every cycle in the run however long the tare and the file
-creation take on a busy machine.
+lead-in, pressed and released until the recording has its cycles and stops (as a technician
+presses again when the station has not counted a press). Starting on the recording, not on the
+mount, keeps the whole of every cycle in the run however long the tare and the file creation
+take on a busy machine; pressing until the recording stops keeps a cycle that a starved process
+did not sample (the rig's clock is the wall's) from leaving the recording waiting for a press
+that never comes.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ class VirtualBench:
     def __post_init__(self) -> None:
         self.rig = None
         self.pace = dict(self.pace or APP_PACE)
+        self._let_go = None
         self._source = None
         """What is mounted now (a hand waiting for :meth:`start_hand`, or a resting pose)."""
 
@@ -58,10 +62,23 @@ class VirtualBench:
         return self.rig.clock.now_s() if self.rig is not None else 0.0
 
     def mount_mechanism(self, mechanism, label: str, cut: int, cycles: int) -> None:
+        """``cycles`` is what the recording asks for; the hand goes on until it stops."""
         from station.sim.physics import make_source
 
-        self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=cycles,
-                                t0_s=None, **self.pace))
+        def mount() -> None:
+            self._mount(make_source("mechanism", mechanism, seed=self.seed, cut=cut, cycles=None,
+                                    t0_s=None, **self.pace))
+
+        mount()
+        self._let_go = mount
+
+    def let_go(self) -> None:
+        """The recording has stopped: the hand lets go, and the cut rests on the rig (mounted
+        again, at rest until :meth:`start_hand`), so the next tare sees no press."""
+        remount = self._let_go
+        if remount is not None and self.rig is not None:
+            remount()
+            self._let_go = remount
 
     def mount_spring(self, variant, sample: int, cycles: int = 3) -> None:
         from station.sim.physics import make_source
@@ -93,6 +110,7 @@ class VirtualBench:
         self._mount(RestingBench(sensors.force_to_volts(force_n), supply_v * ratio, supply_v))
 
     def _mount(self, source) -> None:
+        self._let_go = None
         if self.rig is None:
             self.start()
         self._source = source
