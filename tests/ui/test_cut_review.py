@@ -47,7 +47,9 @@ def _app(runs_dir, plan=None) -> StationApp:
 
 
 def _plan():
-    plan = demo_plan(cuts=2, cycles=2, name="goodcuts")
+    # cycles enough that the recording is still running while the test quits (at 3x, two
+    # cycles ended before the quit dialog on a loaded machine); the test never waits for them
+    plan = demo_plan(cuts=2, cycles=50, name="goodcuts")
     return plan.with_changes(profiles=plan.profiles[:1])
 
 
