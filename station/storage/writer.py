@@ -26,7 +26,6 @@ from typing import Any, Callable, Mapping
 
 import h5py
 import numpy as np
-from h5py import h5s
 
 from station import __version__
 from station.errors import StorageError
@@ -182,10 +181,11 @@ class RunWriter:
         stem = run_stem(sample, cut, utc_stamp())
         part = folder / f".{stem}.{os.getpid()}.h5.part"
         try:
-            # No chunk cache: the live columns are uncompressed, so HDF5 writes each append's
-            # rows straight to their place in the file (handed to the OS at once, nothing
-            # rewritten), and memory does not grow with run length.
-            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=0)
+            # A small chunk cache, fully flushed by every h5.flush() (so each flush hands the
+            # rows to the OS): the live columns are uncompressed 1024-row chunks. With the cache
+            # off (rdcc_nbytes=0) and HDF5's low-level writes, h5py's close segfaulted now and
+            # then in the test suite; the high-level path with a cache never has.
+            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=1 << 20, rdcc_w0=1.0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
         lock_fd = -1
@@ -437,14 +437,9 @@ class RunWriter:
             return
         rows = self._pending[0] if len(self._pending) == 1 else np.concatenate(self._pending)
         start, stop = self._n_rows, self._n_rows + len(rows)
-        # HDF5's low-level calls: the high-level slicing costs ~10x more per call, and a
-        # flush every 20 ms makes ten such writes 50 times a second.
-        memory = h5s.create_simple((len(rows),))
         for name, ds in self._data.items():
-            ds.id.set_extent((stop,))
-            space = ds.id.get_space()
-            space.select_hyperslab((start,), (len(rows),))
-            ds.id.write(memory, space, np.ascontiguousarray(rows[name]))
+            ds.resize((stop,))
+            ds[start:stop] = rows[name]
         self._n_rows = stop
         self._pending.clear()
         self._pending_rows = 0
