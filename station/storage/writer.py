@@ -185,7 +185,7 @@ class RunWriter:
             # rows to the OS): the live columns are uncompressed 1024-row chunks. With the cache
             # off (rdcc_nbytes=0) and HDF5's low-level writes, h5py's close segfaulted now and
             # then in the test suite; the high-level path with a cache never has.
-            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=1 << 20, rdcc_w0=1.0)
+            h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=256 * 1024, rdcc_w0=1.0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
         lock_fd = -1
