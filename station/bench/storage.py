@@ -38,6 +38,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--rate", type=float, default=FULL_RATE_SPS, help="samples per second")
     parser.add_argument("--dir", default="", help="folder for the run (default: a temporary one)")
     args = parser.parse_args(argv)
+    if args.dir:
+        Path(args.dir).mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=args.dir or None) as tmp:
         figures = run_once(Path(tmp), seconds=args.seconds, rate_sps=args.rate)
     for key, value in figures.items():
