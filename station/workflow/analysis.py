@@ -7,10 +7,11 @@ part of the batch).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 
-from station.errors import AnalysisError
+from station.errors import AnalysisError, StationError
 from station.workflow.runner import BatchRunner
 
 
@@ -60,8 +61,13 @@ def compare_profile(runner: BatchRunner, label: str, limits=None):
     spec = runner.plan.profile(label)
     mechanism = spec.build(runner.plan.base_dir)
     cuts = []
+    unreadable = []
     for cut, path, _ in runs:
-        data = load_run(path).data
+        try:
+            data = load_run(path).data
+        except StationError as exc:  # a damaged file: named, and the other cuts carry on
+            unreadable.append(f"cut {cut} left out: {exc}")
+            continue
         cuts.append(
             CutData(
                 label=f"cut {cut}",
@@ -72,8 +78,11 @@ def compare_profile(runner: BatchRunner, label: str, limits=None):
                 cut=cut,
             )
         )
-    return summarize_profile(spec.title, cuts, estimate=cached_estimate(mechanism),
-                             limits=limits_for(spec.title, limits))
+    if not cuts:
+        raise AnalysisError(f"profile {label}: no readable cut ({'; '.join(unreadable)})")
+    summary = summarize_profile(spec.title, cuts, estimate=cached_estimate(mechanism),
+                                limits=limits_for(spec.title, limits))
+    return replace(summary, flags=(*unreadable, *summary.flags)) if unreadable else summary
 
 
 def report_dir(runner_or_batch_dir) -> Path:

@@ -140,3 +140,22 @@ def test_long_paths_are_shortened_whole():
     text = short_path(long, 40)
     assert text.endswith("/A-bumps_cut1_20261218T235732Z.h5") and text.startswith("/var/…/")
     assert short_path("/var/lab/x.h5", 40) == "/var/lab/x.h5"
+
+
+def test_compare_names_a_damaged_cut_and_shows_the_others(tmp_path):
+    """Issue 10: a damaged run file among a batch's cuts is one line, and Compare carries on."""
+    runs = tmp_path / "runs"
+    runner = make_batch(runs, cuts=3)
+    damaged = sorted(runner.batch_dir.glob("*.h5"))[1]
+    damaged.write_bytes(damaged.read_bytes()[: damaged.stat().st_size // 2])  # truncated
+    asyncio.run(_compare_with_damage(runs, damaged.name))
+
+
+async def _compare_with_damage(runs, damaged_name):
+    app = _offline(runs, "compare")
+    async with app.run_test(size=(120, 40)) as pilot:
+        await _compared(pilot)
+        table = pilot.app.screen.query_one("#cmp-table", DataTable)
+        assert [str(c.label) for c in table.ordered_columns] == ["Metric", "cut 1", "cut 3", "mean", "CV (%)"]
+        flags = str(pilot.app.screen.query_one("#cmp-flags").render())
+        assert "cut 2 left out" in flags and damaged_name in flags, flags
