@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -93,8 +94,17 @@ def test_recover_on_a_full_disk_fails_cleanly_and_keeps_the_original(small_disk)
     proc.wait()
     assert path, "the writer did not get its file on the small disk"
     before = open(path, "rb").read()
-    results = recover(small_disk)
-    assert [r.action for r in results] == ["failed"]
+    # In a process of its own, as `station recover` runs: HDF5 meets ENOSPC here, and a library
+    # that has failed a write on a full disk may crash a later close in the same process
+    # (h5py#914; seen as a segfault of a later test in the same pytest worker).
+    code = ("import json, sys; from station.storage import recover; "
+            "print(json.dumps([r.action for r in recover(sys.argv[1])]))")
+    out = subprocess.run([sys.executable, "-c", code, str(small_disk)], capture_output=True,
+                         text=True, timeout=120)
+    # (the process itself may still die at exit in HDF5's clean-up after ENOSPC: a known
+    # weakness of recover on a full disk; what it reported and left on disk is checked here)
+    assert out.stdout.strip(), out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == ["failed"]
     assert open(path, "rb").read() == before  # the original is untouched
     leftovers = [p.name for p in small_disk.rglob("*") if p.is_file() and p.name != os.path.basename(path)]
     assert leftovers == []  # no half-written copy left to fill the disk
