@@ -181,10 +181,8 @@ class RunWriter:
         stem = run_stem(sample, cut, utc_stamp())
         part = folder / f".{stem}.{os.getpid()}.h5.part"
         try:
-            # A small chunk cache, fully flushed by every h5.flush() (so each flush hands the
-            # rows to the OS): the live columns are uncompressed 1024-row chunks. With the cache
-            # off (rdcc_nbytes=0) and HDF5's low-level writes, h5py's close segfaulted now and
-            # then in the test suite; the high-level path with a cache never has.
+            # A small chunk cache, written out whole by every h5.flush(), so each flush hands
+            # the rows to the OS; the live columns are uncompressed 1024-row chunks.
             h5 = h5py.File(part, "x", libver="latest", rdcc_nbytes=256 * 1024, rdcc_w0=1.0)
         except (OSError, FileExistsError) as exc:
             raise StorageError(f"cannot create a run file in {folder}: {_reason(exc)}") from exc
