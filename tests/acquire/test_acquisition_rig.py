@@ -76,8 +76,14 @@ def test_disconnect_mid_run_reconnects_and_records_the_gap(rig_factory, tmp_path
     kinds = run.events["kind"].tolist()
     assert "disconnect" in kinds and "reconnect" in kinds
     assert run.meta["wire"]["reconnects"] == 1
-    # every delivered frame of both boots is stored, once, in the order sent
-    assert keys(run.data, with_seq=False) == ledger_keys(ledger, with_seq=False)
+    # every delivered frame of both boots is stored, once, in the order sent, except the few
+    # that were in the pty's buffer when the link dropped (lost with it, as on a real USB
+    # unplug; the run counts them as missing): one contiguous run of them, at the disconnect
+    stored, delivered = keys(run.data, with_seq=False), ledger_keys(ledger, with_seq=False)
+    i = next((k for k, (a, b) in enumerate(zip(stored, delivered)) if a != b), len(stored))
+    in_flight = len(delivered) - len(stored)
+    assert 0 <= in_flight <= 50, (len(stored), len(delivered))
+    assert stored[:i] == delivered[:i] and stored[i:] == delivered[i + in_flight:]
     gap = np.max(np.diff(run.data["time_s"]))
     assert gap >= 0.4  # the time without the rig shows in the run clock
     assert len(run.data) == len(set(keys(run.data)))
