@@ -42,8 +42,8 @@ async def _compared(pilot):
     title = pilot.app.screen.query_one("#cmp-title")
     await _until(pilot, lambda: table.row_count > 0 and "computing" not in str(title.render()),
                  "the metrics table")
-    await pilot.pause()  # the table sizes its columns to the new rows on the next refresh
-    await pilot.pause()
+    for _ in range(5):  # the table sizes its columns to the new rows over the next refreshes
+        await pilot.pause(0.1)
 
 
 async def _reviewing(pilot):
